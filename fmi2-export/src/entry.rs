@@ -1,0 +1,929 @@
+//! The C ABI: generic bodies of every FMI 2.0 Co-Simulation function, instantiated for one
+//! model by [`export_fmi2_cosimulation!`](crate::export_fmi2_cosimulation).
+//!
+//! Each body checks its pointers, locks the instance (a concurrent or re-entrant call on the
+//! same instance is refused, not raced), converts arguments to Rust types, calls
+//! [`Instance`], logs a refusal through the instance's logger and returns the status. Every
+//! body runs inside `catch_unwind`: a panic becomes fmi2Error and the Error state.
+
+use crate::ffi::*;
+use crate::instance::{Instance, LogSink, Refusal, Status, Value};
+use crate::{Experiment, Model, ValueKind};
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::{Mutex, TryLockError};
+
+/// What an `fmi2Component` points to.
+pub struct Handle<M: Model> {
+    magic: u64,
+    inner: Mutex<Slot<M>>,
+}
+
+struct Slot<M: Model> {
+    instance: Instance<M>,
+    /// Strings returned by fmi2GetString stay valid until the next call on the instance.
+    returned_strings: Vec<CString>,
+}
+
+fn magic_of<M: Model>() -> u64 {
+    crate::fmu_state::guid_hash(M::GUID) ^ 0x5155_4152_5445_5243
+}
+
+pub fn status_code(status: Status) -> Fmi2Status {
+    match status {
+        Status::Ok => FMI2_OK,
+        Status::Warning => FMI2_WARNING,
+        Status::Discard => FMI2_DISCARD,
+        Status::Error => FMI2_ERROR,
+        Status::Fatal => FMI2_FATAL,
+    }
+}
+
+/// The master's logger callback, with its environment and our instance name.
+struct CallbackSink {
+    logger: Option<Fmi2CallbackLogger>,
+    environment: Fmi2ComponentEnvironment,
+    instance_name: CString,
+}
+
+// SAFETY: the environment pointer is never dereferenced here; it is only handed back to the
+// master's own logger, which the standard requires to accept it from any call.
+unsafe impl Send for CallbackSink {}
+
+fn c_text(text: &str) -> CString {
+    CString::new(text.replace('\0', " ")).unwrap_or_default()
+}
+
+impl LogSink for CallbackSink {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        let Some(logger) = self.logger else { return };
+        let category = c_text(category);
+        let message = c_text(message);
+        // SAFETY: all strings are NUL-terminated and outlive the call; the message goes in as
+        // a "%s" argument so that '%' in it is never read as a format directive.
+        unsafe {
+            logger(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status_code(status),
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+/// Runs `body`, turning a panic into `fallback`.
+fn guarded<T>(fallback: T, body: impl FnOnce() -> T) -> T {
+    catch_unwind(AssertUnwindSafe(body)).unwrap_or(fallback)
+}
+
+/// Reads a C string argument; `None` for NULL or invalid UTF-8.
+///
+/// # Safety
+/// `ptr` is NULL or points to a NUL-terminated string.
+unsafe fn read_str<'a>(ptr: *const c_char) -> Option<&'a str> {
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's contract.
+    unsafe { CStr::from_ptr(ptr) }.to_str().ok()
+}
+
+/// A slice from a C array argument; an empty slice for n = 0 whatever the pointer.
+///
+/// # Safety
+/// When `n > 0` and `ptr` is not NULL, `ptr` points to `n` readable elements.
+unsafe fn slice<'a, T>(ptr: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        return Some(&[]);
+    }
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: non-null, and `n` elements by the caller's contract.
+    Some(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// # Safety
+/// When `n > 0` and `ptr` is not NULL, `ptr` points to `n` writable elements.
+unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        return Some(&mut []);
+    }
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: non-null, and `n` writable elements by the caller's contract.
+    Some(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+/// Locks the instance behind `c` and runs `body` on it, logging a refusal.
+///
+/// # Safety
+/// `c` is NULL or a component returned by this FMU's fmi2Instantiate and not yet freed.
+unsafe fn with_instance<M: Model>(
+    c: Fmi2Component,
+    body: impl FnOnce(&mut Slot<M>) -> Result<Status, Refusal>,
+) -> Fmi2Status {
+    if c.is_null() {
+        return FMI2_ERROR;
+    }
+    // SAFETY: non-null, and created by `instantiate` as a Box<Handle<M>> (caller's contract).
+    let handle = unsafe { &*(c as *const Handle<M>) };
+    if handle.magic != magic_of::<M>() {
+        return FMI2_ERROR;
+    }
+    let mut guard = match handle.inner.try_lock() {
+        Ok(g) => g,
+        Err(TryLockError::Poisoned(p)) => p.into_inner(),
+        Err(TryLockError::WouldBlock) => return FMI2_ERROR,
+    };
+    let slot = &mut *guard;
+    match catch_unwind(AssertUnwindSafe(|| body(slot))) {
+        Ok(Ok(status)) => status_code(status),
+        Ok(Err(refusal)) => {
+            slot.instance.report(&refusal);
+            status_code(refusal.status)
+        }
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            slot.instance.fail(&format!(
+                "internal fault, the instance is now in the Error state (fmi2Reset recovers it): {what}"
+            ));
+            FMI2_ERROR
+        }
+    }
+}
+
+fn bad_pointer(what: &str) -> Refusal {
+    Refusal::error(format!("{what} is NULL"))
+}
+
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// Pointer arguments are NULL or valid as the FMI 2.0 standard describes.
+pub unsafe fn instantiate<M: Model>(
+    instance_name: Fmi2String,
+    fmu_type: Fmi2Type,
+    fmu_guid: Fmi2String,
+    _fmu_resource_location: Fmi2String,
+    functions: *const Fmi2CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    guarded(std::ptr::null_mut(), || {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-null, and points to the master's callback struct (standard).
+        let functions = unsafe { *functions };
+        // SAFETY: NULL or NUL-terminated (standard).
+        let name = unsafe { read_str(instance_name) };
+        let sink = CallbackSink {
+            logger: functions.logger,
+            environment: functions.component_environment,
+            instance_name: c_text(name.unwrap_or("")),
+        };
+        let refuse = |message: &str| {
+            sink.log(Status::Error, crate::instance::CATEGORY_ERROR, message);
+            std::ptr::null_mut()
+        };
+        let Some(name) = name else {
+            return refuse("fmi2Instantiate: instanceName is NULL or not UTF-8");
+        };
+        if fmu_type != FMI2_CO_SIMULATION {
+            return refuse(&format!(
+                "fmi2Instantiate: fmuType {fmu_type} requested, but {} supports Co-Simulation (fmi2CoSimulation = 1) only",
+                M::MODEL_IDENTIFIER
+            ));
+        }
+        // SAFETY: NULL or NUL-terminated (standard).
+        let Some(guid) = (unsafe { read_str(fmu_guid) }) else {
+            return refuse("fmi2Instantiate: fmuGUID is NULL or not UTF-8");
+        };
+        let sink_box: Box<dyn LogSink> = Box::new(CallbackSink {
+            logger: sink.logger,
+            environment: sink.environment,
+            instance_name: sink.instance_name.clone(),
+        });
+        match Instance::<M>::new(name, guid, logging_on != FMI2_FALSE, sink_box) {
+            Ok(instance) => {
+                instance.log_call(|| format!("fmi2Instantiate(\"{name}\")"));
+                let handle = Box::new(Handle {
+                    magic: magic_of::<M>(),
+                    inner: Mutex::new(Slot {
+                        instance,
+                        returned_strings: Vec::new(),
+                    }),
+                });
+                Box::into_raw(handle) as Fmi2Component
+            }
+            Err(message) => refuse(&message),
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component of this FMU.
+pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
+    guarded((), || {
+        // SAFETY: forwarded contract.
+        let status = unsafe { with_instance::<M>(c, |s| s.instance.free_instance().map(|_| Status::Ok)) };
+        if status != FMI2_OK {
+            return;
+        }
+        // SAFETY: `c` came from Box::into_raw in `instantiate` and the check above passed; the
+        // magic is cleared first so a stale second free is caught while the memory is intact.
+        unsafe {
+            let handle = c as *mut Handle<M>;
+            (*handle).magic = 0;
+            drop(Box::from_raw(handle));
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `categories` holds `n` C strings.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: Fmi2Component,
+    logging_on: Fmi2Boolean,
+    n: usize,
+    categories: *const Fmi2String,
+) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let list = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
+                let mut names = Vec::with_capacity(n);
+                for p in list {
+                    names.push(read_str(*p).ok_or_else(|| bad_pointer("a category name"))?);
+                }
+                s.instance.set_debug_logging(logging_on != FMI2_FALSE, &names)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component.
+pub unsafe fn setup_experiment<M: Model>(
+    c: Fmi2Component,
+    tolerance_defined: Fmi2Boolean,
+    tolerance: f64,
+    start_time: f64,
+    stop_time_defined: Fmi2Boolean,
+    stop_time: f64,
+) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                s.instance.log_call(|| {
+                    format!("fmi2SetupExperiment(tolerance {tolerance} defined {tolerance_defined}, start {start_time}, stop {stop_time} defined {stop_time_defined})")
+                });
+                s.instance.setup_experiment(Experiment {
+                    start_time,
+                    stop_time: (stop_time_defined != FMI2_FALSE).then_some(stop_time),
+                    tolerance: (tolerance_defined != FMI2_FALSE).then_some(tolerance),
+                })
+            })
+        }
+    })
+}
+
+macro_rules! simple_call {
+    ($(#[$doc:meta])* $fn_name:ident, $method:ident, $c_name:literal) => {
+        $(#[$doc])*
+        /// # Safety
+        /// `c` is NULL or a live component.
+        pub unsafe fn $fn_name<M: Model>(c: Fmi2Component) -> Fmi2Status {
+            guarded(FMI2_ERROR, || {
+                // SAFETY: forwarded contract.
+                unsafe {
+                    with_instance::<M>(c, |s| {
+                        s.instance.log_call(|| $c_name.to_string());
+                        s.instance.$method()
+                    })
+                }
+            })
+        }
+    };
+}
+
+simple_call!(enter_initialization_mode, enter_initialization_mode, "fmi2EnterInitializationMode");
+simple_call!(exit_initialization_mode, exit_initialization_mode, "fmi2ExitInitializationMode");
+simple_call!(terminate, terminate, "fmi2Terminate");
+simple_call!(reset, reset, "fmi2Reset");
+simple_call!(cancel_step, cancel_step, "fmi2CancelStep");
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
+pub unsafe fn get_real<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut f64) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
+                let got = s.instance.get(ValueKind::Real, vrs, |v, r| crate::VariableStore::get_real(v, r))?;
+                out.copy_from_slice(&got);
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
+pub unsafe fn get_integer<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut Fmi2Integer) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
+                let got = s.instance.get(ValueKind::Integer, vrs, |v, r| crate::VariableStore::get_integer(v, r))?;
+                out.copy_from_slice(&got);
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
+pub unsafe fn get_boolean<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut Fmi2Boolean) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
+                let got = s.instance.get(ValueKind::Boolean, vrs, |v, r| crate::VariableStore::get_boolean(v, r))?;
+                for (o, g) in out.iter_mut().zip(got) {
+                    *o = if g { FMI2_TRUE } else { FMI2_FALSE };
+                }
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
+pub unsafe fn get_string<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut Fmi2String) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
+                let got = s.instance.get(ValueKind::String, vrs, |v, r| {
+                    crate::VariableStore::get_string(v, r).map(str::to_string)
+                })?;
+                s.returned_strings = got.iter().map(|g| c_text(g)).collect();
+                for (o, g) in out.iter_mut().zip(&s.returned_strings) {
+                    *o = g.as_ptr();
+                }
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
+pub unsafe fn set_real<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const f64) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
+                s.instance.log_call(|| format!("fmi2SetReal({vrs:?}, {vals:?})"));
+                let values: Vec<Value> = vals.iter().map(|x| Value::Real(*x)).collect();
+                s.instance.set(ValueKind::Real, vrs, &values)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
+pub unsafe fn set_integer<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const Fmi2Integer) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
+                s.instance.log_call(|| format!("fmi2SetInteger({vrs:?}, {vals:?})"));
+                let values: Vec<Value> = vals.iter().map(|x| Value::Integer(*x)).collect();
+                s.instance.set(ValueKind::Integer, vrs, &values)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
+pub unsafe fn set_boolean<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const Fmi2Boolean) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
+                s.instance.log_call(|| format!("fmi2SetBoolean({vrs:?}, {vals:?})"));
+                let values: Vec<Value> = vals.iter().map(|x| Value::Boolean(*x != FMI2_FALSE)).collect();
+                s.instance.set(ValueKind::Boolean, vrs, &values)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements, each string NUL-terminated.
+pub unsafe fn set_string<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const Fmi2String) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let ptrs = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
+                let mut texts = Vec::with_capacity(n);
+                for p in ptrs {
+                    texts.push(read_str(*p).ok_or_else(|| bad_pointer("a string value"))?);
+                }
+                let values: Vec<Value> = texts.iter().map(|t| Value::String(t)).collect();
+                s.instance.set(ValueKind::String, vrs, &values)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; arrays hold `n` elements.
+pub unsafe fn set_real_input_derivatives<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    order: *const Fmi2Integer,
+    value: *const f64,
+) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let orders = slice(order, n).ok_or_else(|| bad_pointer("order"))?;
+                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
+                s.instance.set_real_input_derivatives(vrs, orders, vals)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; arrays hold `n` elements.
+pub unsafe fn get_real_output_derivatives<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    order: *const Fmi2Integer,
+    value: *mut f64,
+) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+                let orders = slice(order, n).ok_or_else(|| bad_pointer("order"))?;
+                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
+                let got = s.instance.get_real_output_derivatives(vrs, orders)?;
+                out.copy_from_slice(&got);
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component.
+pub unsafe fn get_directional_derivative<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe { with_instance::<M>(c, |s| s.instance.get_directional_derivative()) }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component.
+pub unsafe fn do_step<M: Model>(c: Fmi2Component, time: f64, size: f64, _no_prior: Fmi2Boolean) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                s.instance.log_call(|| format!("fmi2DoStep({time}, {size})"));
+                s.instance.do_step(time, size)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `value` is NULL or writable.
+pub unsafe fn get_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKind, value: *mut Fmi2Status) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if value.is_null() {
+                    return Err(bad_pointer("value"));
+                }
+                s.instance.no_such_status("fmi2GetStatus")
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `value` is NULL or writable.
+pub unsafe fn get_real_status<M: Model>(c: Fmi2Component, kind: Fmi2StatusKind, value: *mut f64) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if value.is_null() {
+                    return Err(bad_pointer("value"));
+                }
+                if kind != FMI2_LAST_SUCCESSFUL_TIME {
+                    s.instance.no_such_status("fmi2GetRealStatus")?;
+                }
+                *value = s.instance.last_successful_time()?;
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `value` is NULL or writable.
+pub unsafe fn get_integer_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKind, value: *mut Fmi2Integer) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if value.is_null() {
+                    return Err(bad_pointer("value"));
+                }
+                s.instance.no_such_status("fmi2GetIntegerStatus")
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `value` is NULL or writable.
+pub unsafe fn get_boolean_status<M: Model>(c: Fmi2Component, kind: Fmi2StatusKind, value: *mut Fmi2Boolean) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if value.is_null() {
+                    return Err(bad_pointer("value"));
+                }
+                if kind != FMI2_TERMINATED {
+                    s.instance.no_such_status("fmi2GetBooleanStatus")?;
+                }
+                *value = if s.instance.terminated_status()? { FMI2_TRUE } else { FMI2_FALSE };
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `value` is NULL or writable.
+pub unsafe fn get_string_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKind, value: *mut Fmi2String) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if value.is_null() {
+                    return Err(bad_pointer("value"));
+                }
+                s.instance.no_such_status("fmi2GetStringStatus")
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `state` is NULL or points to a writable fmi2FMUstate.
+pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if state.is_null() {
+                    return Err(bad_pointer("FMUstate"));
+                }
+                let existing = (!(*state).is_null()).then(|| *state as usize);
+                let handle = s.instance.get_fmu_state(existing)?;
+                *state = handle as Fmi2FmuState;
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component. `state` is never dereferenced.
+pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe { with_instance::<M>(c, |s| s.instance.set_fmu_state(state as usize)) }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `state` is NULL or points to an fmi2FMUstate.
+pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if state.is_null() {
+                    return Err(bad_pointer("FMUstate"));
+                }
+                if (*state).is_null() {
+                    return Ok(Status::Ok);
+                }
+                let status = s.instance.free_fmu_state(*state as usize)?;
+                *state = std::ptr::null_mut();
+                Ok(status)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `size` is NULL or writable.
+pub unsafe fn serialized_fmu_state_size<M: Model>(c: Fmi2Component, state: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if size.is_null() {
+                    return Err(bad_pointer("size"));
+                }
+                *size = s.instance.serialized_size(state as usize)?;
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `buffer` holds `size` writable bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState, buffer: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                let bytes = s.instance.serialize_fmu_state(state as usize)?;
+                if bytes.len() != size {
+                    return Err(Refusal::error(format!(
+                        "fmi2SerializeFMUstate: buffer of {size} bytes given, the state needs exactly {} (ask fmi2SerializedFMUstateSize)",
+                        bytes.len()
+                    )));
+                }
+                let out = slice_mut(buffer as *mut u8, size).ok_or_else(|| bad_pointer("serializedState"))?;
+                out.copy_from_slice(&bytes);
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component; `buffer` holds `size` readable bytes; `state` is NULL or writable.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: Fmi2Component,
+    buffer: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: forwarded contract.
+        unsafe {
+            with_instance::<M>(c, |s| {
+                if state.is_null() {
+                    return Err(bad_pointer("FMUstate"));
+                }
+                let bytes = slice(buffer as *const u8, size).ok_or_else(|| bad_pointer("serializedState"))?;
+                let existing = (!(*state).is_null()).then(|| *state as usize);
+                let handle = s.instance.deserialize_fmu_state(bytes, existing)?;
+                *state = handle as Fmi2FmuState;
+                Ok(Status::Ok)
+            })
+        }
+    })
+}
+
+/// Marker so the macro can name `c_void` without the FMU crate importing it.
+pub type Opaque = c_void;
+
+/// Exports every FMI 2.0 common and Co-Simulation function for `$model`, with the standard
+/// C names and signatures. Use once, in the FMU's `cdylib` crate.
+#[macro_export]
+macro_rules! export_fmi2_cosimulation {
+    ($model:ty) => {
+        mod fmi2_exports {
+            use super::*;
+            use $crate::entry as e;
+            use $crate::ffi::*;
+            type M = $model;
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> Fmi2String { e::get_types_platform() }
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> Fmi2String { e::get_version() }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, cats: *const Fmi2String) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::set_debug_logging::<M>(c, on, n, cats) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Instantiate(name: Fmi2String, ty: Fmi2Type, guid: Fmi2String, resources: Fmi2String, functions: *const Fmi2CallbackFunctions, visible: Fmi2Boolean, logging_on: Fmi2Boolean) -> Fmi2Component {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::instantiate::<M>(name, ty, guid, resources, functions, visible, logging_on) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::free_instance::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, tol_defined: Fmi2Boolean, tol: Fmi2Real, start: Fmi2Real, stop_defined: Fmi2Boolean, stop: Fmi2Real) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::enter_initialization_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::exit_initialization_mode::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::terminate::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::reset::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Real) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_real::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Integer) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_integer::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Boolean) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_boolean::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2String) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_string::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Real) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::set_real::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Integer) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::set_integer::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Boolean) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::set_boolean::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2String) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::set_string::<M>(c, vr, n, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::set_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::free_fmu_state::<M>(c, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, s: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::serialized_fmu_state_size::<M>(c, s, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, s: Fmi2FmuState, buf: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::serialize_fmu_state::<M>(c, s, buf, size) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, buf: *const Fmi2Byte, size: usize, s: *mut Fmi2FmuState) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::deserialize_fmu_state::<M>(c, buf, size, s) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Fmi2Component, _u: *const Fmi2ValueReference, _nu: usize, _z: *const Fmi2ValueReference, _nz: usize, _dv: *const Fmi2Real, _dz: *mut Fmi2Real) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_directional_derivative::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, order: *const Fmi2Integer, v: *const Fmi2Real) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::set_real_input_derivatives::<M>(c, vr, n, order, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, order: *const Fmi2Integer, v: *mut Fmi2Real) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_real_output_derivatives::<M>(c, vr, n, order, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, t: Fmi2Real, h: Fmi2Real, no_prior: Fmi2Boolean) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::do_step::<M>(c, t, h, no_prior) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::cancel_step::<M>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Status) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_status::<M>(c, k, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Real) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_real_status::<M>(c, k, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Integer) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_integer_status::<M>(c, k, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Boolean) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_boolean_status::<M>(c, k, v) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2String) -> Fmi2Status {
+                // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
+                unsafe { e::get_string_status::<M>(c, k, v) }
+            }
+        }
+    };
+}

@@ -1,0 +1,644 @@
+//! One FMU instance in safe Rust: the calling-sequence state machine, argument checks, the
+//! per-variable set rules, logging and FMU states. The C entry points in [`crate::entry`]
+//! only translate pointers to slices and statuses to integers.
+//!
+//! A refused call (illegal in the current state, or bad arguments) answers fmi2Error with a
+//! message and changes nothing, so a master can correct itself; the standard lets a master
+//! only reset or free after fmi2Error, and we stay usable beyond that. A panic inside the
+//! model restores the instance from before the call and moves it to the Error state.
+
+use crate::fmu_state::{self, Snapshot};
+use crate::state_machine::{allowed, allowed_states, Call, FmiState};
+use crate::{
+    Causality, Experiment, InputDerivatives, Model, ModelLog, Severity, Step, ValueKind,
+    Variability, VariableInfo, VariableStore,
+};
+use std::collections::HashMap;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+/// A refused or failed call: its status (Error or Discard) and the message for the logger.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refusal {
+    pub status: Status,
+    pub message: String,
+}
+
+impl Refusal {
+    pub fn error(message: impl Into<String>) -> Self {
+        Refusal {
+            status: Status::Error,
+            message: message.into(),
+        }
+    }
+}
+
+pub type CallResult<T> = Result<T, Refusal>;
+
+/// Where an instance's messages go (the FMI logger callback, or a test's collector).
+pub trait LogSink: Send {
+    fn log(&self, status: Status, category: &str, message: &str);
+}
+
+/// The value of one variable, typed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value<'a> {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(&'a str),
+}
+
+/// Handles the master holds for FMU states: the address of the boxed snapshot, which is unique
+/// in the process while the state lives. The layer only ever looks handles up in the
+/// instance's own table, so a pointer it did not hand out is refused, never dereferenced.
+pub type StateHandle = usize;
+
+pub struct Instance<M: Model> {
+    name: String,
+    sink: Box<dyn LogSink>,
+    category_enabled: Vec<bool>,
+    pub(crate) core: Core<M>,
+    states: HashMap<StateHandle, Box<Snapshot<M>>>,
+}
+
+/// Everything that an FMU state captures.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "")]
+pub(crate) struct Core<M: Model> {
+    pub fsm: FmiState,
+    pub time: f64,
+    pub experiment: Experiment,
+    pub model: M,
+    pub vars: M::Variables,
+    pub input_derivatives: InputDerivatives,
+    pub last_successful_time: f64,
+}
+
+impl<M: Model> Core<M> {
+    fn fresh() -> Self {
+        Core {
+            fsm: FmiState::Instantiated,
+            time: 0.0,
+            experiment: Experiment::default(),
+            model: M::new(),
+            vars: M::Variables::default(),
+            input_derivatives: InputDerivatives::default(),
+            last_successful_time: 0.0,
+        }
+    }
+}
+
+pub const CATEGORY_EVENTS: &str = "logEvents";
+pub const CATEGORY_WARNING: &str = "logStatusWarning";
+pub const CATEGORY_DISCARD: &str = "logStatusDiscard";
+pub const CATEGORY_ERROR: &str = "logStatusError";
+pub const CATEGORY_FATAL: &str = "logStatusFatal";
+pub const CATEGORY_CALLS: &str = "logCalls";
+
+impl<M: Model> Instance<M> {
+    /// `fmi2Instantiate` after its C arguments were read. `Err` carries the message that
+    /// explains why no instance was created.
+    pub fn new(name: &str, guid: &str, logging_on: bool, sink: Box<dyn LogSink>) -> Result<Self, String> {
+        if guid != M::GUID {
+            return Err(format!(
+                "fmi2Instantiate: GUID '{guid}' does not match this FMU's '{}' (the modelDescription.xml and the binary are from different builds)",
+                M::GUID
+            ));
+        }
+        if name.is_empty() {
+            return Err("fmi2Instantiate: instanceName must not be empty".into());
+        }
+        Ok(Instance {
+            name: name.to_string(),
+            sink,
+            category_enabled: vec![logging_on; M::LOG_CATEGORIES.len()],
+            core: Core::fresh(),
+            states: HashMap::new(),
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn state(&self) -> FmiState {
+        self.core.fsm
+    }
+
+    pub fn time(&self) -> f64 {
+        self.core.time
+    }
+
+    /// Delivers a message: errors and fatal faults always (a refused call must be explained),
+    /// everything else only when its category is enabled.
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        let always = matches!(status, Status::Error | Status::Fatal);
+        let enabled = M::LOG_CATEGORIES
+            .iter()
+            .position(|c| *c == category)
+            .map(|i| self.category_enabled[i])
+            .unwrap_or(false);
+        if always || enabled {
+            self.sink.log(status, category, message);
+        }
+    }
+
+    pub fn log_call(&self, text: impl FnOnce() -> String) {
+        if let Some(i) = M::LOG_CATEGORIES.iter().position(|c| *c == CATEGORY_CALLS) {
+            if self.category_enabled[i] {
+                self.sink.log(Status::Ok, CATEGORY_CALLS, &text());
+            }
+        }
+    }
+
+    /// Logs a refusal in the category of its status and passes it on.
+    pub fn report(&self, refusal: &Refusal) {
+        let category = match refusal.status {
+            Status::Discard => CATEGORY_DISCARD,
+            Status::Fatal => CATEGORY_FATAL,
+            Status::Warning => CATEGORY_WARNING,
+            _ => CATEGORY_ERROR,
+        };
+        self.log(refusal.status, category, &refusal.message);
+    }
+
+    fn require(&self, call: Call) -> CallResult<()> {
+        if allowed(call, self.core.fsm) {
+            return Ok(());
+        }
+        Err(Refusal::error(format!(
+            "{} is not allowed in state {:?}; it is allowed in {:?}",
+            call.c_name(),
+            self.core.fsm,
+            allowed_states(call)
+        )))
+    }
+
+    fn deliver(&self, log: &mut ModelLog) -> Status {
+        let mut status = Status::Ok;
+        for (severity, message) in log.drain() {
+            match severity {
+                Severity::Event => self.log(Status::Ok, CATEGORY_EVENTS, &message),
+                Severity::Warning => {
+                    status = Status::Warning;
+                    self.log(Status::Warning, CATEGORY_WARNING, &message);
+                }
+            }
+        }
+        status
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> CallResult<Status> {
+        self.require(Call::SetDebugLogging)?;
+        let mut indices = Vec::with_capacity(categories.len());
+        for c in categories {
+            match M::LOG_CATEGORIES.iter().position(|k| k == c) {
+                Some(i) => indices.push(i),
+                None => {
+                    return Err(Refusal::error(format!(
+                        "fmi2SetDebugLogging: unknown log category '{c}'; this FMU declares {:?}",
+                        M::LOG_CATEGORIES
+                    )))
+                }
+            }
+        }
+        if indices.is_empty() {
+            self.category_enabled.iter_mut().for_each(|e| *e = on);
+        } else {
+            indices.iter().for_each(|i| self.category_enabled[*i] = on);
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn setup_experiment(&mut self, experiment: Experiment) -> CallResult<Status> {
+        self.require(Call::SetupExperiment)?;
+        if !experiment.start_time.is_finite() {
+            return Err(Refusal::error("fmi2SetupExperiment: startTime must be finite"));
+        }
+        if let Some(stop) = experiment.stop_time {
+            if !(stop.is_finite() && stop >= experiment.start_time) {
+                return Err(Refusal::error(format!(
+                    "fmi2SetupExperiment: stopTime {stop} must be finite and not before startTime {}",
+                    experiment.start_time
+                )));
+            }
+        }
+        if let Some(tol) = experiment.tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(Refusal::error(format!(
+                    "fmi2SetupExperiment: tolerance {tol} must be positive and finite"
+                )));
+            }
+        }
+        self.core.experiment = experiment;
+        self.core.time = experiment.start_time;
+        self.core.last_successful_time = experiment.start_time;
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult<Status> {
+        self.require(Call::EnterInitializationMode)?;
+        self.core.fsm = FmiState::InitializationMode;
+        Ok(Status::Ok)
+    }
+
+    /// Runs the model's initialisation on a copy; the instance changes only if it succeeds,
+    /// so a master can fix a parameter and call again.
+    /// `deliver_log` is false for the previews that reads in initialisation mode take, so
+    /// that only fmi2ExitInitializationMode reports the model's messages.
+    fn initialized_copy(&self, deliver_log: bool) -> CallResult<(Core<M>, Status)> {
+        let mut core = self.core.clone();
+        let mut log = ModelLog::default();
+        let result = core.model.initialize(&mut core.vars, &core.experiment, &mut log);
+        let status = if deliver_log {
+            self.deliver(&mut log)
+        } else {
+            Status::Ok
+        };
+        match result {
+            Ok(()) => Ok((core, status)),
+            Err(message) => Err(Refusal::error(format!(
+                "initialisation failed: {message}"
+            ))),
+        }
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult<Status> {
+        self.require(Call::ExitInitializationMode)?;
+        let (mut core, status) = self.initialized_copy(true)?;
+        core.fsm = FmiState::StepComplete;
+        self.core = core;
+        Ok(status)
+    }
+
+    pub fn terminate(&mut self) -> CallResult<Status> {
+        self.require(Call::Terminate)?;
+        self.core.fsm = FmiState::Terminated;
+        Ok(Status::Ok)
+    }
+
+    pub fn reset(&mut self) -> CallResult<Status> {
+        self.require(Call::Reset)?;
+        self.core = Core::fresh();
+        Ok(Status::Ok)
+    }
+
+    /// Moves to the Error state after an internal fault (a panic in the model).
+    pub fn fail(&mut self, message: &str) {
+        self.core.fsm = FmiState::Error;
+        self.log(Status::Error, CATEGORY_ERROR, message);
+    }
+
+    fn info(vr: u32, kind: ValueKind) -> Option<&'static VariableInfo> {
+        M::VARIABLES
+            .iter()
+            .find(|v| v.value_reference == vr && v.kind == kind)
+    }
+
+    /// Reads values. In initialisation mode the outputs are those of the initial state.
+    pub fn get<T>(
+        &self,
+        kind: ValueKind,
+        vrs: &[u32],
+        mut read: impl FnMut(&M::Variables, u32) -> Option<T>,
+    ) -> CallResult<Vec<T>> {
+        self.require(Call::GetValues)?;
+        let initialized;
+        let vars = if self.core.fsm == FmiState::InitializationMode {
+            initialized = self.initialized_copy(false)?.0;
+            &initialized.vars
+        } else {
+            &self.core.vars
+        };
+        vrs.iter()
+            .map(|vr| {
+                read(vars, *vr).ok_or_else(|| {
+                    Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
+                })
+            })
+            .collect()
+    }
+
+    /// Checks every value first and then applies all of them, so a refused call changes nothing.
+    pub fn set(&mut self, kind: ValueKind, vrs: &[u32], values: &[Value]) -> CallResult<Status> {
+        self.require(Call::SetValues)?;
+        if vrs.len() != values.len() {
+            return Err(Refusal::error("value references and values differ in number"));
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            let info = Self::info(*vr, kind).ok_or_else(|| {
+                Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
+            })?;
+            self.check_settable(info)?;
+            check_value(info, value)?;
+        }
+        let mut vars = self.core.vars.clone();
+        for (vr, value) in vrs.iter().zip(values) {
+            let applied = match value {
+                Value::Real(x) => vars.set_real(*vr, *x),
+                Value::Integer(x) => vars.set_integer(*vr, *x),
+                Value::Boolean(x) => vars.set_boolean(*vr, *x),
+                Value::String(x) => vars.set_string(*vr, x),
+            };
+            if !applied {
+                return Err(Refusal::error(format!(
+                    "value reference {vr} is declared but not stored; the generated tables disagree"
+                )));
+            }
+        }
+        self.core.vars = vars;
+        if self.core.fsm == FmiState::StepComplete {
+            self.core.model.update_outputs(&mut self.core.vars);
+        }
+        Ok(Status::Ok)
+    }
+
+    /// Footnotes 1-3 of the FMI 2.0 Co-Simulation state table.
+    fn check_settable(&self, info: &VariableInfo) -> CallResult<()> {
+        use crate::Initial as I;
+        let state = self.core.fsm;
+        let input = info.causality == Causality::Input;
+        let ok = info.variability != Variability::Constant
+            && match state {
+                FmiState::Instantiated => {
+                    input || matches!(info.initial, Some(I::Exact | I::Approx))
+                }
+                FmiState::InitializationMode => input || info.initial == Some(I::Exact),
+                FmiState::StepComplete => {
+                    input
+                        || (info.causality == Causality::Parameter
+                            && info.variability == Variability::Tunable)
+                }
+                _ => false,
+            };
+        if ok {
+            return Ok(());
+        }
+        Err(Refusal::error(format!(
+            "'{}' ({:?} {:?}) cannot be set in state {:?}",
+            info.name, info.causality, info.variability, state
+        )))
+    }
+
+    pub fn set_real_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> CallResult<Status> {
+        self.require(Call::SetRealInputDerivatives)?;
+        if !M::CAN_INTERPOLATE_INPUTS {
+            return Err(Refusal::error(
+                "fmi2SetRealInputDerivatives: this FMU declares canInterpolateInputs=\"false\"",
+            ));
+        }
+        let mut status = Status::Ok;
+        let mut derivatives = self.core.input_derivatives.clone();
+        for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
+            let info = Self::info(*vr, ValueKind::Real)
+                .filter(|i| i.causality == Causality::Input)
+                .ok_or_else(|| {
+                    Refusal::error(format!("value reference {vr} is not a real input"))
+                })?;
+            if !value.is_finite() {
+                return Err(Refusal::error(format!(
+                    "derivative of '{}' must be finite, got {value}",
+                    info.name
+                )));
+            }
+            match order {
+                1 => derivatives.set(*vr, *value),
+                o if *o >= 2 => {
+                    status = Status::Warning;
+                    self.log(
+                        Status::Warning,
+                        CATEGORY_WARNING,
+                        &format!("derivative of order {o} of '{}' ignored: inputs are extrapolated linearly", info.name),
+                    );
+                }
+                o => {
+                    return Err(Refusal::error(format!(
+                        "derivative order {o} of '{}' must be at least 1",
+                        info.name
+                    )))
+                }
+            }
+        }
+        self.core.input_derivatives = derivatives;
+        Ok(status)
+    }
+
+    pub fn get_real_output_derivatives(&self, vrs: &[u32], orders: &[i32]) -> CallResult<Vec<f64>> {
+        self.require(Call::GetRealOutputDerivatives)?;
+        let _ = (vrs, orders);
+        Err(Refusal::error(
+            "fmi2GetRealOutputDerivatives: this FMU declares maxOutputDerivativeOrder=\"0\"",
+        ))
+    }
+
+    pub fn get_directional_derivative(&self) -> CallResult<Status> {
+        self.require(Call::GetDirectionalDerivative)?;
+        Err(Refusal::error(
+            "fmi2GetDirectionalDerivative: this FMU declares providesDirectionalDerivative=\"false\"",
+        ))
+    }
+
+    pub fn do_step(&mut self, time: f64, size: f64) -> CallResult<Status> {
+        self.require(Call::DoStep)?;
+        if !time.is_finite() || !size.is_finite() {
+            return Err(Refusal::error(format!(
+                "fmi2DoStep: currentCommunicationPoint {time} and communicationStepSize {size} must be finite"
+            )));
+        }
+        if size <= 0.0 {
+            return Err(Refusal::error(format!(
+                "fmi2DoStep: communicationStepSize must be positive, got {size}"
+            )));
+        }
+        let slack = 1e-9 * self.core.time.abs().max(1.0);
+        if (time - self.core.time).abs() > slack {
+            return Err(Refusal::error(format!(
+                "fmi2DoStep: currentCommunicationPoint {time} does not continue from the last communication point {}",
+                self.core.time
+            )));
+        }
+        if let Some(stop) = self.core.experiment.stop_time {
+            if time + size > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(Refusal::error(format!(
+                    "fmi2DoStep: step to {} goes past the stopTime {stop} given in fmi2SetupExperiment",
+                    time + size
+                )));
+            }
+        }
+        let mut next = self.core.clone();
+        let mut log = ModelLog::default();
+        let derivatives = std::mem::take(&mut next.input_derivatives);
+        let step = Step {
+            time,
+            size,
+            input_derivatives: &derivatives,
+        };
+        let result = next.model.do_step(&mut next.vars, &step, &mut log);
+        let status = self.deliver(&mut log);
+        match result {
+            Ok(()) => {
+                next.time = time + size;
+                next.last_successful_time = next.time;
+                self.core = next;
+                Ok(status)
+            }
+            Err(failure) => {
+                self.core.fsm = FmiState::StepFailed;
+                self.core.last_successful_time = time;
+                Err(Refusal {
+                    status: Status::Discard,
+                    message: format!(
+                        "fmi2DoStep from t = {time} with step {size} could not be completed, the state is that of t = {time}: {}",
+                        failure.message
+                    ),
+                })
+            }
+        }
+    }
+
+    pub fn cancel_step(&mut self) -> CallResult<Status> {
+        self.require(Call::CancelStep)?;
+        Ok(Status::Ok)
+    }
+
+    pub fn last_successful_time(&self) -> CallResult<f64> {
+        self.require(Call::GetStatus)?;
+        Ok(self.core.last_successful_time)
+    }
+
+    pub fn terminated_status(&self) -> CallResult<bool> {
+        self.require(Call::GetStatus)?;
+        Ok(self.core.fsm == FmiState::Terminated)
+    }
+
+    /// fmi2GetStatus / IntegerStatus / StringStatus: only meaningful for asynchronous steps.
+    pub fn no_such_status(&self, what: &str) -> CallResult<Status> {
+        self.require(Call::GetStatus)?;
+        Err(Refusal {
+            status: Status::Discard,
+            message: format!("{what}: this FMU runs its steps synchronously, so there is no pending step to report on"),
+        })
+    }
+
+    // ---- FMU states -----------------------------------------------------------------------
+
+    /// fmi2GetFMUstate: a new handle, or the given one updated.
+    pub fn get_fmu_state(&mut self, existing: Option<StateHandle>) -> CallResult<StateHandle> {
+        self.require(Call::GetFmuState)?;
+        let snapshot = Snapshot::of(&self.core);
+        match existing {
+            Some(h) => match self.states.get_mut(&h) {
+                Some(slot) => {
+                    **slot = snapshot;
+                    Ok(h)
+                }
+                None => Err(Refusal::error(
+                    "fmi2GetFMUstate: *FMUstate is neither NULL nor a state of this instance",
+                )),
+            },
+            None => Ok(self.store(snapshot)),
+        }
+    }
+
+    fn store(&mut self, snapshot: Snapshot<M>) -> StateHandle {
+        let boxed = Box::new(snapshot);
+        let handle = &*boxed as *const Snapshot<M> as usize;
+        self.states.insert(handle, boxed);
+        handle
+    }
+
+    pub fn set_fmu_state(&mut self, handle: StateHandle) -> CallResult<Status> {
+        self.require(Call::SetFmuState)?;
+        let snapshot = self.known(handle)?;
+        self.core = snapshot.core.clone();
+        Ok(Status::Ok)
+    }
+
+    pub fn free_fmu_state(&mut self, handle: StateHandle) -> CallResult<Status> {
+        self.require(Call::FreeFmuState)?;
+        self.states
+            .remove(&handle)
+            .map(|_| Status::Ok)
+            .ok_or_else(|| Refusal::error("fmi2FreeFMUstate: not a state of this instance"))
+    }
+
+    fn known(&self, handle: StateHandle) -> CallResult<&Snapshot<M>> {
+        self.states
+            .get(&handle)
+            .map(|b| &**b)
+            .ok_or_else(|| Refusal::error("FMUstate is not a state of this instance (freed, or from elsewhere)"))
+    }
+
+    pub fn serialize_fmu_state(&self, handle: StateHandle) -> CallResult<Vec<u8>> {
+        self.require(Call::SerializeFmuState)?;
+        fmu_state::serialize::<M>(self.known(handle)?).map_err(Refusal::error)
+    }
+
+    pub fn serialized_size(&self, handle: StateHandle) -> CallResult<usize> {
+        self.require(Call::SerializedFmuStateSize)?;
+        fmu_state::serialize::<M>(self.known(handle)?)
+            .map(|b| b.len())
+            .map_err(Refusal::error)
+    }
+
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8], existing: Option<StateHandle>) -> CallResult<StateHandle> {
+        self.require(Call::DeSerializeFmuState)?;
+        let snapshot = fmu_state::deserialize::<M>(bytes).map_err(|e| {
+            Refusal::error(format!("fmi2DeSerializeFMUstate: {e}"))
+        })?;
+        match existing {
+            Some(h) => match self.states.get_mut(&h) {
+                Some(slot) => {
+                    **slot = snapshot;
+                    Ok(h)
+                }
+                None => Err(Refusal::error(
+                    "fmi2DeSerializeFMUstate: *FMUstate is neither NULL nor a state of this instance",
+                )),
+            },
+            None => Ok(self.store(snapshot)),
+        }
+    }
+
+    pub fn free_instance(&self) -> CallResult<()> {
+        self.require(Call::FreeInstance)
+    }
+}
+
+fn check_value(info: &VariableInfo, value: &Value) -> CallResult<()> {
+    let numeric = match value {
+        Value::Real(x) => Some(*x),
+        Value::Integer(x) => Some(f64::from(*x)),
+        _ => None,
+    };
+    if let Some(x) = numeric {
+        if !x.is_finite() {
+            return Err(Refusal::error(format!(
+                "'{}' must be finite, got {x}",
+                info.name
+            )));
+        }
+        if info.min.is_some_and(|lo| x < lo) || info.max.is_some_and(|hi| x > hi) {
+            return Err(Refusal::error(format!(
+                "'{}' = {x} is outside its range [{}, {}]",
+                info.name,
+                info.min.map_or("-inf".into(), |v| v.to_string()),
+                info.max.map_or("inf".into(), |v| v.to_string()),
+            )));
+        }
+    }
+    Ok(())
+}

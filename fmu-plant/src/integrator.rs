@@ -1,0 +1,245 @@
+//! An error-controlled, L-stable implicit integrator for the quarter car: the two-stage,
+//! stiffly accurate SDIRK of order 2 (Alexander 1977, gamma = 1 - 1/sqrt 2) with an embedded
+//! first-order estimate filtered through the iteration matrix, and step-size control.
+//!
+//! Why implicit and why by hand: the square-root damper C_n sqrt(|dv|) sgn(dv) makes the
+//! system locally stiff without bound as dv -> 0 (its slope is C_n / (2 sqrt|dv|)), and the
+//! passive car spends most of its time there, so explicit methods are held to microsecond
+//! steps (docs/integrator.md has the measurements). A plain Newton iteration on the implicit
+//! stages fails at the same place: on sqrt-shaped residuals it overshoots to the other sign
+//! of dv and oscillates. The stages are therefore solved in the variables
+//! w = (x1, x2, x3, z, x5) with z = sqrt(|dv|) sgn(dv), i.e. x4 = x3 + z |z|, in which the
+//! damper force C_n z is linear and the Newton matrix stays bounded.
+
+use crate::plant::{Jacobian, State, BODY_VELOCITY, WHEEL_VELOCITY};
+use nalgebra::linalg::LU;
+
+const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+const MAX_NEWTON_ITERATIONS: usize = 10;
+const NEWTON_CONVERGED: f64 = 1e-3;
+const SAFETY: f64 = 0.9;
+const MAX_GROWTH: f64 = 4.0;
+const MAX_SHRINK: f64 = 0.2;
+
+/// The right-hand side split as the integrator needs it.
+pub trait SqrtDampedSystem {
+    /// dx/dt.
+    fn rhs(&self, t: f64, x: &State) -> State;
+    /// d(dx/dt)/dx without the square-root damper.
+    fn jacobian_smooth(&self, t: f64, x: &State) -> Jacobian;
+    /// d(dx/dt)/dz, where the damper term is linear in z = sqrt(|dv|) sgn(dv).
+    fn sqrt_direction(&self) -> State;
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Tolerances {
+    pub relative: f64,
+    pub absolute: State,
+}
+
+/// Counters of the work done, for benchmarks and diagnostics.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Statistics {
+    pub accepted: u64,
+    pub rejected: u64,
+    pub newton_failures: u64,
+    pub rhs_evaluations: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Sdirk2 {
+    /// The step size to try next; carried across communication steps.
+    pub next_step: f64,
+    pub statistics: Statistics,
+}
+
+fn to_newton(x: &State) -> State {
+    let dv = x[WHEEL_VELOCITY] - x[BODY_VELOCITY];
+    let mut w = *x;
+    w[WHEEL_VELOCITY] = dv.abs().sqrt().copysign(dv);
+    w
+}
+
+fn from_newton(w: &State) -> State {
+    let z = w[WHEEL_VELOCITY];
+    let mut x = *w;
+    x[WHEEL_VELOCITY] = w[BODY_VELOCITY] + z * z.abs();
+    x
+}
+
+fn weighted_rms(v: &State, scale: &State) -> f64 {
+    (v.component_div(scale).norm_squared() / 5.0).sqrt()
+}
+
+impl Sdirk2 {
+    pub fn new(first_step: f64) -> Self {
+        Sdirk2 {
+            next_step: first_step,
+            statistics: Statistics::default(),
+        }
+    }
+
+    /// Integrates from (t0, x0) to t1. `Err` describes why the step could not be completed.
+    pub fn integrate<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        t0: f64,
+        x0: &State,
+        t1: f64,
+        tol: &Tolerances,
+    ) -> Result<State, String> {
+        let mut t = t0;
+        let mut x = *x0;
+        let mut h = self.next_step.min(t1 - t0).max(f64::MIN_POSITIVE);
+        let span = t1 - t0;
+        let mut steps_taken: u64 = 0;
+        while t < t1 {
+            let remaining = t1 - t;
+            let last = h >= remaining * (1.0 - 1e-12);
+            if last {
+                h = remaining;
+            }
+            let min_step = 1e-14 * t.abs().max(1.0);
+            if h < min_step {
+                return Err(format!(
+                    "the integrator's step fell below {min_step:e} s at t = {t} (the state {x:?} cannot be advanced at tolerance {:e})",
+                    tol.relative
+                ));
+            }
+            steps_taken += 1;
+            if steps_taken > 10_000_000 {
+                return Err(format!(
+                    "more than 10^7 internal steps for a communication step of {span} s"
+                ));
+            }
+            match self.attempt(system, t, &x, h, tol) {
+                Some((x_new, error)) if error <= 1.0 => {
+                    self.statistics.accepted += 1;
+                    t = if last { t1 } else { t + h };
+                    x = x_new;
+                    let factor = (SAFETY * error.max(1e-10).powf(-0.5)).clamp(MAX_SHRINK, MAX_GROWTH);
+                    // The last step of a communication interval is often cut short; its
+                    // suggestion would shrink the next interval's first step needlessly.
+                    if !last {
+                        h *= factor;
+                        self.next_step = h;
+                    } else {
+                        self.next_step = self.next_step.max(h * factor);
+                    }
+                }
+                Some((_, error)) => {
+                    self.statistics.rejected += 1;
+                    h *= (SAFETY * error.powf(-0.5)).clamp(MAX_SHRINK, 1.0 / MAX_GROWTH.sqrt());
+                }
+                None => {
+                    self.statistics.newton_failures += 1;
+                    h *= 0.25;
+                }
+            }
+            if !x.iter().all(|v| v.is_finite()) {
+                return Err(format!("the state became non-finite at t = {t}"));
+            }
+        }
+        Ok(x)
+    }
+
+    /// One SDIRK step of size h; `None` when a stage's Newton iteration did not converge.
+    fn attempt<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        t: f64,
+        x: &State,
+        h: f64,
+        tol: &Tolerances,
+    ) -> Option<(State, f64)> {
+        let hg = h * GAMMA;
+        let scale = tol.absolute + x.abs() * tol.relative;
+
+        let stage1 = self.solve_stage(system, t + GAMMA * h, x, x, hg, &scale)?;
+        let k1 = (stage1 - x) / hg;
+        let base2 = x + k1 * (h * (1.0 - GAMMA));
+        let stage2 = self.solve_stage(system, t + h, &base2, &stage1, hg, &scale)?;
+        let k2 = (stage2 - base2) / hg;
+
+        // Embedded first-order solution x + h k1; the difference is filtered by
+        // (I - h gamma J)^-1 so that stiff, decayed components do not dominate it.
+        let raw_error = (k2 - k1) * hg;
+        let iteration = Jacobian::identity() - self.full_jacobian(system, t + h, &stage2) * hg;
+        let filtered = LU::new(iteration)
+            .solve(&raw_error)
+            .filter(|e| e.iter().all(|v| v.is_finite()))
+            .unwrap_or(raw_error);
+        let scale = tol.absolute + x.abs().sup(&stage2.abs()) * tol.relative;
+        Some((stage2, weighted_rms(&filtered, &scale)))
+    }
+
+    /// The Jacobian with the damper's slope, bounded for the error filter only.
+    fn full_jacobian<S: SqrtDampedSystem>(&self, system: &S, t: f64, x: &State) -> Jacobian {
+        let dv = (x[WHEEL_VELOCITY] - x[BODY_VELOCITY]).abs().max(1e-12);
+        let slope = 0.5 / dv.sqrt();
+        let mut j = system.jacobian_smooth(t, x);
+        let direction = system.sqrt_direction();
+        for row in 0..5 {
+            j[(row, WHEEL_VELOCITY)] += direction[row] * slope;
+            j[(row, BODY_VELOCITY)] -= direction[row] * slope;
+        }
+        j
+    }
+
+    /// Solves Y = base + h gamma f(t, Y) by Newton's method in the variables w.
+    fn solve_stage<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        t: f64,
+        base: &State,
+        guess: &State,
+        hg: f64,
+        scale: &State,
+    ) -> Option<State> {
+        let direction = system.sqrt_direction();
+        let mut w = to_newton(guess);
+        let mut y = from_newton(&w);
+        let residual = |y: &State, s: &mut Self| {
+            s.statistics.rhs_evaluations += 1;
+            y - base - system.rhs(t, y) * hg
+        };
+        let mut r = residual(&y, self);
+        for _ in 0..MAX_NEWTON_ITERATIONS {
+            // dY/dw: identity except x4 = x3 + z |z|.
+            let z = w[WHEEL_VELOCITY];
+            let mut dy_dw = Jacobian::identity();
+            dy_dw[(WHEEL_VELOCITY, BODY_VELOCITY)] = 1.0;
+            dy_dw[(WHEEL_VELOCITY, WHEEL_VELOCITY)] = 2.0 * z.abs();
+            let mut df_dw = system.jacobian_smooth(t, &y) * dy_dw;
+            for row in 0..5 {
+                df_dw[(row, WHEEL_VELOCITY)] += direction[row];
+            }
+            let newton_matrix = dy_dw - df_dw * hg;
+            let delta = LU::new(newton_matrix).solve(&(-r))?;
+            if !delta.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            // Damped update: halve until the residual does not grow.
+            let norm_before = weighted_rms(&r, scale);
+            let mut step = 1.0;
+            let (mut w_next, mut y_next, mut r_next);
+            loop {
+                w_next = w + delta * step;
+                y_next = from_newton(&w_next);
+                r_next = residual(&y_next, self);
+                if weighted_rms(&r_next, scale) <= norm_before || step < 1.0 / 16.0 {
+                    break;
+                }
+                step *= 0.5;
+            }
+            let change = weighted_rms(&(y_next - y), scale);
+            w = w_next;
+            y = y_next;
+            r = r_next;
+            if change <= NEWTON_CONVERGED && weighted_rms(&r, scale) <= NEWTON_CONVERGED {
+                return Some(y);
+            }
+        }
+        None
+    }
+}

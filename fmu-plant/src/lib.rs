@@ -1,0 +1,235 @@
+//! `QuarterCarPlant`: the FMU. The equations are in [`plant`], the integrator in
+//! [`integrator`]; this file maps the FMU's variables (generated from
+//! `modelDescription/QuarterCarPlant.xml`) onto them.
+
+pub mod integrator;
+pub mod plant;
+
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
+}
+pub use generated::*;
+
+use fmi2_export::{Experiment, Model, ModelLog, Step, StepFailure};
+use integrator::{Sdirk2, SqrtDampedSystem, Tolerances};
+use plant::{Drive, Jacobian, Physics, State, PRESSURE};
+use serde::{Deserialize, Serialize};
+
+/// Scales of the five integrated states (m, m, m/s, m/s, Pa): absolute tolerance is the
+/// relative tolerance times these.
+const NOMINAL: [f64; 5] = [0.01, 0.01, 0.1, 0.1, 1.0e6];
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct QuarterCar {
+    state: State,
+    spool: f64,
+    integrator: Sdirk2,
+    tolerances: Tolerances,
+    in_bump_stop: bool,
+    spool_at_stop: bool,
+    pressure_at_supply: bool,
+}
+
+/// The plant during one communication step, as the integrator sees it.
+struct StepSystem {
+    physics: Physics,
+    drive: Drive,
+    spool_start: f64,
+}
+
+impl StepSystem {
+    fn spool_at(&self, t: f64) -> f64 {
+        self.physics.spool_position(
+            self.spool_start,
+            self.drive.current,
+            self.drive.current_rate,
+            t - self.drive.t0,
+        )
+    }
+}
+
+impl SqrtDampedSystem for StepSystem {
+    fn rhs(&self, t: f64, x: &State) -> State {
+        self.physics
+            .derivatives(x, self.spool_at(t), self.drive.road_at(t))
+    }
+
+    fn jacobian_smooth(&self, t: f64, x: &State) -> Jacobian {
+        self.physics.jacobian_smooth(x, self.spool_at(t))
+    }
+
+    fn sqrt_direction(&self) -> State {
+        self.physics.sqrt_damper_direction()
+    }
+}
+
+impl QuarterCar {
+    pub fn state(&self) -> (State, f64) {
+        (self.state, self.spool)
+    }
+
+    pub fn statistics(&self) -> integrator::Statistics {
+        self.integrator.statistics
+    }
+
+    fn report_limits(&mut self, physics: &Physics, time: f64, log: &mut ModelLog) {
+        let deflection = self.state[plant::BODY_POSITION] - self.state[plant::WHEEL_POSITION];
+        let in_stop = deflection.abs() > physics.x_b;
+        if in_stop != self.in_bump_stop {
+            if in_stop {
+                log.warning(format!(
+                    "t = {time:.6} s: suspension deflection {deflection:.4} m beyond the travel limit {} m, the bump stop is engaged",
+                    physics.x_b
+                ));
+            } else {
+                log.event(format!("t = {time:.6} s: bump stop released"));
+            }
+            self.in_bump_stop = in_stop;
+        }
+        let at_stop = physics.actuator_enabled && self.spool.abs() >= physics.x6_max;
+        if at_stop != self.spool_at_stop {
+            if at_stop {
+                log.warning(format!(
+                    "t = {time:.6} s: spool at its hard stop {} m (the current asks for more than the valve can open)",
+                    physics.x6_max
+                ));
+            } else {
+                log.event(format!("t = {time:.6} s: spool left its hard stop"));
+            }
+            self.spool_at_stop = at_stop;
+        }
+        let at_supply = physics.actuator_enabled && self.state[PRESSURE].abs() >= physics.p_s;
+        if at_supply != self.pressure_at_supply {
+            if at_supply {
+                log.warning(format!(
+                    "t = {time:.6} s: load pressure {:.4e} Pa has reached the supply pressure {:.4e} Pa",
+                    self.state[PRESSURE], physics.p_s
+                ));
+            } else {
+                log.event(format!("t = {time:.6} s: load pressure back below the supply pressure"));
+            }
+            self.pressure_at_supply = at_supply;
+        }
+    }
+}
+
+impl Model for QuarterCar {
+    type Variables = Variables;
+
+    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const GUID: &'static str = GUID;
+    const VARIABLES: &'static [fmi2_export::VariableInfo] = VARIABLES;
+    const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;
+    const CAN_INTERPOLATE_INPUTS: bool = CAN_INTERPOLATE_INPUTS;
+
+    fn new() -> Self {
+        QuarterCar {
+            state: State::zeros(),
+            spool: 0.0,
+            integrator: Sdirk2::new(1e-4),
+            tolerances: Tolerances {
+                relative: 1e-6,
+                absolute: State::from(NOMINAL) * 1e-6,
+            },
+            in_bump_stop: false,
+            spool_at_stop: false,
+            pressure_at_supply: false,
+        }
+    }
+
+    fn initialize(
+        &mut self,
+        vars: &mut Variables,
+        experiment: &Experiment,
+        log: &mut ModelLog,
+    ) -> Result<(), String> {
+        let p = &vars.parameters;
+        if p.initial_spool_position.abs() > p.spool_limit {
+            return Err(format!(
+                "initial_spool_position {} m is beyond spool_limit {} m",
+                p.initial_spool_position, p.spool_limit
+            ));
+        }
+        let (pressure, spool) = if p.actuator_enabled {
+            (p.initial_pressure, p.initial_spool_position)
+        } else {
+            (0.0, 0.0)
+        };
+        self.state = State::new(
+            p.initial_body_position,
+            p.initial_wheel_position,
+            p.initial_body_velocity,
+            p.initial_wheel_velocity,
+            pressure,
+        );
+        self.spool = spool;
+        let relative = experiment.tolerance.unwrap_or(p.integrator_tolerance);
+        self.tolerances = Tolerances {
+            relative,
+            absolute: State::from(NOMINAL) * relative,
+        };
+        self.integrator = Sdirk2::new(1e-4);
+        log.event(format!(
+            "integrator: SDIRK2 with error control, relative tolerance {relative:e}{}",
+            if experiment.tolerance.is_some() {
+                " (from fmi2SetupExperiment)"
+            } else {
+                ""
+            }
+        ));
+        let physics = Physics::new(&vars.parameters);
+        self.in_bump_stop = false;
+        self.spool_at_stop = false;
+        self.pressure_at_supply = false;
+        self.report_limits(&physics, experiment.start_time, log);
+        self.update_outputs(vars);
+        Ok(())
+    }
+
+    fn update_outputs(&self, vars: &mut Variables) {
+        let physics = Physics::new(&vars.parameters);
+        let x = &self.state;
+        let o = &mut vars.outputs;
+        o.body_position = x[plant::BODY_POSITION];
+        o.wheel_position = x[plant::WHEEL_POSITION];
+        o.body_velocity = x[plant::BODY_VELOCITY];
+        o.wheel_velocity = x[plant::WHEEL_VELOCITY];
+        o.body_acceleration = physics.body_acceleration(x);
+        o.actuator_pressure = x[PRESSURE];
+        o.actuator_force = physics.actuator_force(x[PRESSURE]);
+        o.valve_position = self.spool;
+        o.suspension_deflection = x[plant::BODY_POSITION] - x[plant::WHEEL_POSITION];
+        o.tyre_deflection = x[plant::WHEEL_POSITION] - vars.inputs.road_elevation;
+    }
+
+    fn do_step(
+        &mut self,
+        vars: &mut Variables,
+        step: &Step,
+        log: &mut ModelLog,
+    ) -> Result<(), StepFailure> {
+        let physics = Physics::new(&vars.parameters);
+        let system = StepSystem {
+            physics,
+            drive: Drive {
+                t0: step.time,
+                road: vars.inputs.road_elevation,
+                road_rate: step.input_derivatives.get(vr::ROAD_ELEVATION),
+                current: vars.inputs.valve_current,
+                current_rate: step.input_derivatives.get(vr::VALVE_CURRENT),
+            },
+            spool_start: self.spool,
+        };
+        let end = step.time + step.size;
+        self.state = self
+            .integrator
+            .integrate(&system, step.time, &self.state, end, &self.tolerances)
+            .map_err(|message| StepFailure { message })?;
+        self.spool = system.spool_at(end);
+        self.report_limits(&physics, end, log);
+        self.update_outputs(vars);
+        Ok(())
+    }
+}
+
+fmi2_export::export_fmi2_cosimulation!(QuarterCar);
