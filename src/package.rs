@@ -1,0 +1,140 @@
+//! Builds the FMU crates and zips each into `target/fmu/<modelIdentifier>.fmu` with its
+//! modelDescription.xml, its binary and a documentation page.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One FMU of this workspace.
+pub struct FmuCrate {
+    pub model_identifier: &'static str,
+    pub package: &'static str,
+    pub library: &'static str,
+}
+
+pub const FMUS: &[FmuCrate] = &[FmuCrate {
+    model_identifier: "QuarterCarPlant",
+    package: "fmu-plant",
+    library: "fmu_plant",
+}];
+
+pub fn workspace_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("target"))
+}
+
+/// Where `package` puts the FMU called `model_identifier`.
+pub fn fmu_path(model_identifier: &str) -> PathBuf {
+    target_dir().join("fmu").join(format!("{model_identifier}.fmu"))
+}
+
+/// Builds the shared libraries in release mode and writes every `.fmu`; returns their paths.
+pub fn package_all() -> Result<Vec<PathBuf>, String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut build = Command::new(cargo);
+    build.current_dir(workspace_root()).args(["build", "--release", "--locked"]);
+    for fmu in FMUS {
+        build.args(["-p", fmu.package]);
+    }
+    let status = build
+        .status()
+        .map_err(|e| format!("cannot run cargo to build the FMU libraries: {e}"))?;
+    if !status.success() {
+        return Err(format!("building the FMU libraries failed ({status})"));
+    }
+    FMUS.iter().map(package_one).collect()
+}
+
+fn package_one(fmu: &FmuCrate) -> Result<PathBuf, String> {
+    let root = workspace_root();
+    let xml_path = root
+        .join("modelDescription")
+        .join(format!("{}.xml", fmu.model_identifier));
+    let xml = std::fs::read_to_string(&xml_path)
+        .map_err(|e| format!("{}: {e}", xml_path.display()))?;
+    let description = fmi2_description::ModelDescription::parse(&xml)
+        .map_err(|e| format!("{}: {e}", xml_path.display()))?;
+    let library = target_dir().join("release").join(format!(
+        "{}{}{}",
+        std::env::consts::DLL_PREFIX,
+        fmu.library,
+        std::env::consts::DLL_SUFFIX
+    ));
+    let binary = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let out = fmu_path(fmu.model_identifier);
+    if let Some(dir) = out.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    write_zip(
+        &out,
+        &[
+            ("modelDescription.xml".to_string(), xml.into_bytes()),
+            (
+                format!(
+                    "binaries/{}/{}{}",
+                    crate::import::platform_folder(),
+                    fmu.model_identifier,
+                    std::env::consts::DLL_SUFFIX
+                ),
+                binary,
+            ),
+            (
+                "documentation/index.html".to_string(),
+                documentation(&description).into_bytes(),
+            ),
+        ],
+    )?;
+    Ok(out)
+}
+
+fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        zip.write_all(bytes)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    zip.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The FMU's documentation/index.html: what it is and every variable, from the description.
+fn documentation(md: &fmi2_description::ModelDescription) -> String {
+    let mut rows = String::new();
+    for v in md.variables() {
+        let unit = v.real.as_ref().and_then(|r| r.unit.clone()).unwrap_or_default();
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            escape(&v.name),
+            v.causality,
+            v.variability,
+            escape(&v.start_as_text().unwrap_or_default()),
+            escape(&unit),
+            escape(v.description.as_deref().unwrap_or(""))
+        ));
+    }
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\
+<style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border-bottom:1px solid #ccc;padding:2px 8px;text-align:left}}</style></head><body>\n\
+<h1>{name}</h1>\n<p>{description}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>. The equations are those of \
+<code>model-spec.md</code> in the active-suspension project; see its README and docs/ for the integrator, the tests and the measured accuracy.</p>\n\
+<table><tr><th>name</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+        name = escape(&md.model_name),
+        description = escape(md.description.as_deref().unwrap_or("")),
+        guid = escape(&md.guid),
+    )
+}
