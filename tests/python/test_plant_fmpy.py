@@ -11,12 +11,14 @@ Run with `python -m pytest -q -s tests/python` to see the measured figures.
 
 from __future__ import annotations
 
+import collections
 import csv
 import math
 import os
 import subprocess
 import sys
 import time
+from ctypes import byref
 
 import numpy as np
 import pytest
@@ -73,9 +75,33 @@ def fmu_env(fmu_file, tmp_path_factory):
             "vars": {v.name: v for v in md.modelVariables}}
 
 
+class FmuRunError(AssertionError):
+    pass
+
+
+def _make_callbacks(messages):
+    """FMI 2 callbacks whose logger appends (status, category, message) to `messages`."""
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    def logger(env, instance_name, status, category, message):
+        messages.append((int(status), (category or b"").decode("utf-8", "replace"),
+                         (message or b"").decode("utf-8", "replace")))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    return cb
+
+
 def run_fmu(env, t, r, u=None, params: dict | None = None, integrator_tolerance=None):
     """Drive the FMU with FMU2Slave: inputs set at t_k, doStep(t_k, t_k+1 - t_k), outputs read
-    right after each step (before the next inputs are set). Returns outputs at t[0..N]."""
+    right after each step (before the next inputs are set). Returns outputs at t[0..N].
+    A failing FMI call becomes an assertion error that quotes the FMU's log messages."""
     from fmpy.fmi2 import FMU2Slave
 
     md, vars_ = env["md"], env["vars"]
@@ -85,9 +111,12 @@ def run_fmu(env, t, r, u=None, params: dict | None = None, integrator_tolerance=
     params = dict(params or {})
     if integrator_tolerance is not None:
         params["integrator_tolerance"] = integrator_tolerance
+    messages = collections.deque(maxlen=20)
+    callbacks = _make_callbacks(messages)
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=env["dir"],
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
-    fmu.instantiate()
+    fmu.instantiate(callbacks=callbacks, loggingOn=True)
+    k = -1
     try:
         fmu.setupExperiment(startTime=float(t[0]))
         for name, value in params.items():
@@ -109,8 +138,13 @@ def run_fmu(env, t, r, u=None, params: dict | None = None, integrator_tolerance=
                        communicationStepSize=float(t[k + 1] - t[k]))
             Y[k + 1] = fmu.getReal(vr_out)
         fmu.terminate()
+    except Exception as e:  # FMICallException and the like
+        log = "\n".join(f"  [{s}] {c}: {m}" for s, c, m in list(messages)[-6:])
+        raise FmuRunError(f"FMU call failed (step {k}, t = {t[max(k, 0)]:.6g} s, "
+                          f"parameters {params}): {e}\nFMU log:\n{log}") from e
     finally:
         fmu.freeInstance()
+        del callbacks
     out = {"time": t}
     for i, n in enumerate(OUTPUTS):
         out[n] = Y[:, i]
@@ -480,29 +514,49 @@ def test_linear_free_response(fmu_env, damping):
            f"max rel error {eig_err:.3g}; natural frequencies sqrt(eig(K, M))/2pi = "
            f"{np.array2string(f_n, precision=6)} Hz, identified |lambda|/2pi = "
            f"{np.array2string(f_meas, precision=6)} Hz")
-    assert err_pos <= 1e-6  # amplitude ~1e-2 m; a 1 % mass error gives ~1e-3 m here
-    assert err_vel <= 1e-4
-    assert err_acc <= 1e-3
+    # amplitudes ~1e-2 m, ~0.3 m/s, ~0.5 m/s^2. Bounds: ~15x what an error-controlled
+    # integrator at rtol 1e-6 gives here, and >= 30x below what a 1 % error in a mass or the
+    # tyre stiffness gives (5e-4 .. 5e-3 m, 3e-3 .. 0.3 m/s, 0.016 .. 0.18 m/s^2).
+    assert err_pos <= 1e-5
+    assert err_vel <= 5e-4
+    assert err_acc <= 5e-4
     assert eig_err <= 1e-4
     # |lambda| of the damped system equals the undamped natural frequency to O(zeta^2)
     zeta = max(-m.real / abs(m) for m in upper)
     assert np.allclose(f_meas, f_n, rtol=1e-4 + 2 * zeta**2)
     if damping == 0.0:
         assert max(abs(m.real) for _, m in pairs) <= 1e-4 * max(omega_n)
-        # a pure-mode start oscillates at one frequency: zero crossings of the body mode
-        v = scipy.linalg.eigh(K, M)[1][:, 0]
-        v = 0.01 * v / v[0]
-        params2 = dict(params, initial_body_position=v[0], initial_wheel_position=v[1],
-                       initial_body_velocity=0.0, initial_wheel_velocity=0.0)
-        t2 = rp.time_grid(5.0, h)
-        z2 = np.zeros(len(t2))
-        out2 = run_fmu(fmu_env, t2, z2, z2, params2)
-        x = out2["body.position"]
-        idx = np.nonzero(np.sign(x[:-1]) * np.sign(x[1:]) < 0)[0]
-        tc = t2[idx] - x[idx] * (t2[idx + 1] - t2[idx]) / (x[idx + 1] - x[idx])
-        n = np.arange(len(tc))
-        slope = np.polyfit(n, tc, 1)[0]  # half period
-        f_zc = 1.0 / (2.0 * slope)
-        report(f"undamped body mode from {len(tc)} zero crossings: {f_zc:.7g} Hz "
-               f"(expected {f_n[0]:.7g} Hz, rel err {abs(f_zc - f_n[0]) / f_n[0]:.3g})")
-        assert abs(f_zc - f_n[0]) / f_n[0] <= 1e-4
+
+
+@pytest.mark.parametrize("mode", [0, 1], ids=["body_mode", "wheel_mode"])
+def test_undamped_pure_mode_frequency(fmu_env, mode):
+    """Linear, undamped (C_l = C_s = C_n = K_n = 0), started at rest in a mode shape v of
+    K v = w^2 M v: the response is v cos(w t); w from the zero crossings of the dominant
+    coordinate must equal sqrt of the generalised eigenvalue."""
+    h, T = 1e-3, 5.0
+    params = dict(LINEAR, damper_linear_coefficient=0.0)
+    p = rp.PlantParams(**params)
+    _, M, _, K = rp.linear_state_matrix(p)
+    w2, V = scipy.linalg.eigh(K, M)
+    v = V[:, mode]
+    j = int(np.argmax(np.abs(v)))  # dominant coordinate: body (0) or wheel (1)
+    v = 0.01 * v / v[j]
+    params.update(initial_body_position=float(v[0]), initial_wheel_position=float(v[1]),
+                  initial_body_velocity=0.0, initial_wheel_velocity=0.0)
+    t = rp.time_grid(T, h)
+    z = np.zeros(len(t))
+    out = run_fmu(fmu_env, t, z, z, params)
+    x = out["body.position" if j == 0 else "wheel.position"]
+    idx = np.nonzero(np.sign(x[:-1]) * np.sign(x[1:]) < 0)[0]
+    tc = t[idx] - x[idx] * (t[idx + 1] - t[idx]) / (x[idx + 1] - x[idx])
+    half_period = np.polyfit(np.arange(len(tc)), tc, 1)[0]
+    f_zc = 1.0 / (2.0 * half_period)
+    f_n = math.sqrt(w2[mode]) / (2 * np.pi)
+    # the other coordinate must follow the mode shape
+    ratio_err = float(np.max(np.abs(out["body.position"] * v[1] - out["wheel.position"] * v[0])))
+    report(f"undamped {'body' if mode == 0 else 'wheel'} mode from {len(tc)} zero crossings: "
+           f"{f_zc:.7g} Hz (sqrt(eig(K, M))/2pi = {f_n:.7g} Hz, rel err "
+           f"{abs(f_zc - f_n) / f_n:.3g}); mode-shape deviation {ratio_err:.3g} m^2")
+    assert len(tc) >= 8
+    assert abs(f_zc - f_n) / f_n <= 1e-4
+    assert ratio_err <= 1e-4 * 0.01 * 0.01

@@ -1,0 +1,70 @@
+//! Shared by the integration tests: the packaged FMUs and small drivers.
+#![allow(dead_code)]
+
+use active_suspension::import::{Fmu, Slave};
+use active_suspension::package::fmu_path;
+
+/// The packaged plant FMU (`cargo run --release -- package` writes it; the README's test
+/// command does so before running the tests).
+pub fn plant() -> Fmu {
+    let path = fmu_path("QuarterCarPlant");
+    assert!(
+        path.is_file(),
+        "{} is missing: run `cargo run --release -- package` first (scripts/test does)",
+        path.display()
+    );
+    Fmu::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+pub fn vr(fmu: &Fmu, name: &str) -> u32 {
+    fmu.variable(name).unwrap_or_else(|e| panic!("{e}")).0
+}
+
+/// An instance in StepComplete, with boolean/real parameters set before initialisation.
+pub fn initialized(fmu: &Fmu, name: &str, reals: &[(&str, f64)], bools: &[(&str, bool)]) -> Slave {
+    let mut s = fmu.instantiate(name, false).unwrap_or_else(|e| panic!("{e}"));
+    s.setup_experiment(None, 0.0, None).unwrap();
+    for (n, v) in reals {
+        s.set_real(&[vr(fmu, n)], &[*v]).unwrap_or_else(|e| panic!("{e}"));
+    }
+    for (n, v) in bools {
+        s.set_boolean(&[vr(fmu, n)], &[*v]).unwrap_or_else(|e| panic!("{e}"));
+    }
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap_or_else(|e| panic!("{e}"));
+    s
+}
+
+/// The paper-bump road of model-spec.md section 4.
+pub fn paper_bump(t: f64) -> f64 {
+    if (t > 0.2 && t < 0.75) || (t > 1.5 && t < 2.1) {
+        0.02 * (1.0 - (0.3 * std::f64::consts::PI * t).sin())
+    } else {
+        0.0
+    }
+}
+
+/// Runs `steps` communication steps of size `h`, setting the road from `road(t)`, and returns
+/// the named outputs after every step.
+pub fn run(fmu: &Fmu, s: &mut Slave, t0: f64, h: f64, steps: usize, road: impl Fn(f64) -> f64, outputs: &[&str]) -> Vec<Vec<f64>> {
+    let road_vr = vr(fmu, "road.elevation");
+    let out_vrs: Vec<u32> = outputs.iter().map(|n| vr(fmu, n)).collect();
+    let mut rows = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let t = t0 + k as f64 * h;
+        s.set_real(&[road_vr], &[road(t)]).unwrap();
+        s.do_step(t, h).unwrap_or_else(|e| panic!("{e}"));
+        let mut values = vec![0.0; out_vrs.len()];
+        s.get_real(&out_vrs, &mut values).unwrap();
+        rows.push(values);
+    }
+    rows
+}
+
+/// The serialized FMU state: equal bytes mean equal observable state.
+pub fn snapshot(s: &mut Slave) -> Vec<u8> {
+    let state = s.get_state().unwrap();
+    let bytes = s.serialize_state(&state).unwrap();
+    s.free_state(state).unwrap();
+    bytes
+}
