@@ -4,7 +4,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "suspension", version, about = "FMI 2.0 co-simulation of a hydraulic active quarter-car suspension")]
+#[command(
+    name = "suspension",
+    version,
+    about = "FMI 2.0 co-simulation of a hydraulic active quarter-car suspension"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -30,14 +30,18 @@ pub fn target_dir() -> PathBuf {
 
 /// Where `package` puts the FMU called `model_identifier`.
 pub fn fmu_path(model_identifier: &str) -> PathBuf {
-    target_dir().join("fmu").join(format!("{model_identifier}.fmu"))
+    target_dir()
+        .join("fmu")
+        .join(format!("{model_identifier}.fmu"))
 }
 
 /// Builds the shared libraries in release mode and writes every `.fmu`; returns their paths.
 pub fn package_all() -> Result<Vec<PathBuf>, String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut build = Command::new(cargo);
-    build.current_dir(workspace_root()).args(["build", "--release", "--locked"]);
+    build
+        .current_dir(workspace_root())
+        .args(["build", "--release", "--locked"]);
     for fmu in FMUS {
         build.args(["-p", fmu.package]);
     }
@@ -55,8 +59,8 @@ fn package_one(fmu: &FmuCrate) -> Result<PathBuf, String> {
     let xml_path = root
         .join("modelDescription")
         .join(format!("{}.xml", fmu.model_identifier));
-    let xml = std::fs::read_to_string(&xml_path)
-        .map_err(|e| format!("{}: {e}", xml_path.display()))?;
+    let xml =
+        std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
     let description = fmi2_description::ModelDescription::parse(&xml)
         .map_err(|e| format!("{}: {e}", xml_path.display()))?;
     let library = target_dir().join("release").join(format!(
@@ -104,19 +108,26 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
         zip.write_all(bytes)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
-    zip.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+    zip.finish()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(())
 }
 
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// The FMU's documentation/index.html: what it is and every variable, from the description.
 fn documentation(md: &fmi2_description::ModelDescription) -> String {
     let mut rows = String::new();
     for v in md.variables() {
-        let unit = v.real.as_ref().and_then(|r| r.unit.clone()).unwrap_or_default();
+        let unit = v
+            .real
+            .as_ref()
+            .and_then(|r| r.unit.clone())
+            .unwrap_or_default();
         rows.push_str(&format!(
             "<tr><td><code>{}</code></td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             escape(&v.name),

@@ -9,7 +9,11 @@ use fmi2_export::ffi::*;
 use std::ffi::CString;
 
 /// Asserts that `f` is refused with fmi2Error and a message, and changes nothing.
-fn refused(s: &mut Slave, what: &str, f: impl FnOnce(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status) {
+fn refused(
+    s: &mut Slave,
+    what: &str,
+    f: impl FnOnce(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status,
+) {
     let before = snapshot(s);
     s.take_log();
     let status = {
@@ -19,7 +23,8 @@ fn refused(s: &mut Slave, what: &str, f: impl FnOnce(Fmi2Component, &active_susp
     let log = s.take_log();
     assert_eq!(status, FMI2_ERROR, "{what}: status {status}, log {log:?}");
     assert!(
-        log.iter().any(|r| r.category == "logStatusError" && !r.message.is_empty()),
+        log.iter()
+            .any(|r| r.category == "logStatusError" && !r.message.is_empty()),
         "{what}: no error message in {log:?}"
     );
     assert_eq!(before, snapshot(s), "{what}: the instance's state changed");
@@ -37,51 +42,106 @@ fn bad_arguments_are_refused_with_a_message_and_change_nothing() {
     let mut cases = 0;
     // SAFETY (all closures below): the pointers are either valid or deliberately NULL, which
     // the FMU must detect before reading.
-    let mut check = |what: &str, f: &dyn Fn(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status| {
-        refused(&mut s, what, f);
-        cases += 1;
-    };
-    check("NULL value-reference array", &|c, f| unsafe { (f.set_real)(c, std::ptr::null(), 1, one.as_ptr()) });
-    check("NULL value array", &|c, f| unsafe { (f.set_real)(c, &road, 1, std::ptr::null()) });
-    check("NULL output array", &|c, f| unsafe { (f.get_real)(c, &road, 1, std::ptr::null_mut()) });
-    check("unknown value reference (set)", &|c, f| unsafe { (f.set_real)(c, &9999, 1, one.as_ptr()) });
+    let mut check =
+        |what: &str,
+         f: &dyn Fn(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status| {
+            refused(&mut s, what, f);
+            cases += 1;
+        };
+    check("NULL value-reference array", &|c, f| unsafe {
+        (f.set_real)(c, std::ptr::null(), 1, one.as_ptr())
+    });
+    check("NULL value array", &|c, f| unsafe {
+        (f.set_real)(c, &road, 1, std::ptr::null())
+    });
+    check("NULL output array", &|c, f| unsafe {
+        (f.get_real)(c, &road, 1, std::ptr::null_mut())
+    });
+    check("unknown value reference (set)", &|c, f| unsafe {
+        (f.set_real)(c, &9999, 1, one.as_ptr())
+    });
     check("unknown value reference (get)", &|c, f| unsafe {
         let mut buffer = [0.0f64; 2];
         (f.get_real)(c, [road, 9999].as_ptr(), 2, buffer.as_mut_ptr())
     });
-    check("a Boolean variable through fmi2SetReal", &|c, f| unsafe { (f.set_real)(c, &126, 1, one.as_ptr()) });
-    check("NaN input", &|c, f| unsafe { (f.set_real)(c, &road, 1, &f64::NAN) });
-    check("infinite input", &|c, f| unsafe { (f.set_real)(c, &road, 1, &f64::INFINITY) });
-    check("NaN in the second of two values", &|c, f| unsafe { (f.set_real)(c, [road, road].as_ptr(), 2, [0.01, f64::NAN].as_ptr()) });
-    check("fixed parameter after initialisation", &|c, f| unsafe { (f.set_real)(c, &mass, 1, [500.0].as_ptr()) });
-    check("tunable parameter below its minimum", &|c, f| unsafe { (f.set_real)(c, &theta, 1, [0.0].as_ptr()) });
-    check("tunable parameter NaN", &|c, f| unsafe { (f.set_real)(c, &theta, 1, &f64::NAN) });
-    check("zero communication step", &|c, f| unsafe { (f.do_step)(c, 1e-3, 0.0, FMI2_TRUE) });
-    check("negative communication step", &|c, f| unsafe { (f.do_step)(c, 1e-3, -1e-3, FMI2_TRUE) });
-    check("NaN communication step", &|c, f| unsafe { (f.do_step)(c, 1e-3, f64::NAN, FMI2_TRUE) });
-    check("infinite communication step", &|c, f| unsafe { (f.do_step)(c, 1e-3, f64::INFINITY, FMI2_TRUE) });
-    check("communication point in the past", &|c, f| unsafe { (f.do_step)(c, 0.0, 1e-3, FMI2_TRUE) });
-    check("communication point in the future", &|c, f| unsafe { (f.do_step)(c, 0.5, 1e-3, FMI2_TRUE) });
-    check("NaN communication point", &|c, f| unsafe { (f.do_step)(c, f64::NAN, 1e-3, FMI2_TRUE) });
+    check("a Boolean variable through fmi2SetReal", &|c, f| unsafe {
+        (f.set_real)(c, &126, 1, one.as_ptr())
+    });
+    check("NaN input", &|c, f| unsafe {
+        (f.set_real)(c, &road, 1, &f64::NAN)
+    });
+    check("infinite input", &|c, f| unsafe {
+        (f.set_real)(c, &road, 1, &f64::INFINITY)
+    });
+    check("NaN in the second of two values", &|c, f| unsafe {
+        (f.set_real)(c, [road, road].as_ptr(), 2, [0.01, f64::NAN].as_ptr())
+    });
+    check("fixed parameter after initialisation", &|c, f| unsafe {
+        (f.set_real)(c, &mass, 1, [500.0].as_ptr())
+    });
+    check("tunable parameter below its minimum", &|c, f| unsafe {
+        (f.set_real)(c, &theta, 1, [0.0].as_ptr())
+    });
+    check("tunable parameter NaN", &|c, f| unsafe {
+        (f.set_real)(c, &theta, 1, &f64::NAN)
+    });
+    check("zero communication step", &|c, f| unsafe {
+        (f.do_step)(c, 1e-3, 0.0, FMI2_TRUE)
+    });
+    check("negative communication step", &|c, f| unsafe {
+        (f.do_step)(c, 1e-3, -1e-3, FMI2_TRUE)
+    });
+    check("NaN communication step", &|c, f| unsafe {
+        (f.do_step)(c, 1e-3, f64::NAN, FMI2_TRUE)
+    });
+    check("infinite communication step", &|c, f| unsafe {
+        (f.do_step)(c, 1e-3, f64::INFINITY, FMI2_TRUE)
+    });
+    check("communication point in the past", &|c, f| unsafe {
+        (f.do_step)(c, 0.0, 1e-3, FMI2_TRUE)
+    });
+    check("communication point in the future", &|c, f| unsafe {
+        (f.do_step)(c, 0.5, 1e-3, FMI2_TRUE)
+    });
+    check("NaN communication point", &|c, f| unsafe {
+        (f.do_step)(c, f64::NAN, 1e-3, FMI2_TRUE)
+    });
     check("unknown log category", &|c, f| unsafe {
         let name = CString::new("logNoSuchThing").unwrap();
         (f.set_debug_logging)(c, FMI2_TRUE, 1, [name.as_ptr()].as_ptr())
     });
-    check("NULL category list", &|c, f| unsafe { (f.set_debug_logging)(c, FMI2_TRUE, 1, std::ptr::null()) });
-    check("NULL FMU-state out-pointer", &|c, f| unsafe { (f.get_fmu_state)(c, std::ptr::null_mut()) });
-    check("foreign FMU-state pointer (set)", &|c, f| unsafe { (f.set_fmu_state)(c, 0x1234 as Fmi2FmuState) });
+    check("NULL category list", &|c, f| unsafe {
+        (f.set_debug_logging)(c, FMI2_TRUE, 1, std::ptr::null())
+    });
+    check("NULL FMU-state out-pointer", &|c, f| unsafe {
+        (f.get_fmu_state)(c, std::ptr::null_mut())
+    });
+    check("foreign FMU-state pointer (set)", &|c, f| unsafe {
+        (f.set_fmu_state)(c, 0x1234 as Fmi2FmuState)
+    });
     check("foreign FMU-state pointer (free)", &|c, f| unsafe {
         let mut p = 0x1234 as Fmi2FmuState;
         (f.free_fmu_state)(c, &mut p)
     });
-    check("foreign FMU-state pointer (serialize size)", &|c, f| unsafe {
-        let mut n = 0usize;
-        (f.serialized_fmu_state_size)(c, 0x1234 as Fmi2FmuState, &mut n)
+    check(
+        "foreign FMU-state pointer (serialize size)",
+        &|c, f| unsafe {
+            let mut n = 0usize;
+            (f.serialized_fmu_state_size)(c, 0x1234 as Fmi2FmuState, &mut n)
+        },
+    );
+    check("derivative of an output", &|c, f| unsafe {
+        (f.set_real_input_derivatives)(c, &10, 1, [1].as_ptr(), one.as_ptr())
     });
-    check("derivative of an output", &|c, f| unsafe { (f.set_real_input_derivatives)(c, &10, 1, [1].as_ptr(), one.as_ptr()) });
-    check("derivative of order 0", &|c, f| unsafe { (f.set_real_input_derivatives)(c, &road, 1, [0].as_ptr(), one.as_ptr()) });
-    check("NaN input derivative", &|c, f| unsafe { (f.set_real_input_derivatives)(c, &road, 1, [1].as_ptr(), &f64::NAN) });
-    check("NULL status out-pointer", &|c, f| unsafe { (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, std::ptr::null_mut()) });
+    check("derivative of order 0", &|c, f| unsafe {
+        (f.set_real_input_derivatives)(c, &road, 1, [0].as_ptr(), one.as_ptr())
+    });
+    check("NaN input derivative", &|c, f| unsafe {
+        (f.set_real_input_derivatives)(c, &road, 1, [1].as_ptr(), &f64::NAN)
+    });
+    check("NULL status out-pointer", &|c, f| unsafe {
+        (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, std::ptr::null_mut())
+    });
     assert_eq!(cases, 29);
     // The instance is still usable after all of that.
     s.do_step(1e-3, 1e-3).unwrap();
@@ -93,8 +153,19 @@ fn a_null_component_is_refused_without_a_crash() {
     let f = fmu.functions();
     // SAFETY: NULL is the documented invalid component; the FMU must check it.
     unsafe {
-        assert_eq!((f.do_step)(std::ptr::null_mut(), 0.0, 1e-3, FMI2_TRUE), FMI2_ERROR);
-        assert_eq!((f.get_real)(std::ptr::null_mut(), std::ptr::null(), 0, std::ptr::null_mut()), FMI2_ERROR);
+        assert_eq!(
+            (f.do_step)(std::ptr::null_mut(), 0.0, 1e-3, FMI2_TRUE),
+            FMI2_ERROR
+        );
+        assert_eq!(
+            (f.get_real)(
+                std::ptr::null_mut(),
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut()
+            ),
+            FMI2_ERROR
+        );
         assert_eq!((f.reset)(std::ptr::null_mut()), FMI2_ERROR);
         (f.free_instance)(std::ptr::null_mut());
     }
@@ -117,13 +188,45 @@ fn instantiate_refuses_a_wrong_guid_and_a_wrong_interface_with_a_message() {
     };
     // SAFETY: valid strings and callbacks; a NULL result is the expected refusal.
     unsafe {
-        let c = (f.instantiate)(name.as_ptr(), FMI2_CO_SIMULATION, guid.as_ptr(), std::ptr::null(), &callbacks, FMI2_FALSE, FMI2_FALSE);
+        let c = (f.instantiate)(
+            name.as_ptr(),
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        );
         assert!(c.is_null(), "wrong GUID must be refused");
-        let c = (f.instantiate)(name.as_ptr(), FMI2_MODEL_EXCHANGE, right_guid.as_ptr(), std::ptr::null(), &callbacks, FMI2_FALSE, FMI2_FALSE);
+        let c = (f.instantiate)(
+            name.as_ptr(),
+            FMI2_MODEL_EXCHANGE,
+            right_guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        );
         assert!(c.is_null(), "Model Exchange must be refused");
-        let c = (f.instantiate)(std::ptr::null(), FMI2_CO_SIMULATION, right_guid.as_ptr(), std::ptr::null(), &callbacks, FMI2_FALSE, FMI2_FALSE);
+        let c = (f.instantiate)(
+            std::ptr::null(),
+            FMI2_CO_SIMULATION,
+            right_guid.as_ptr(),
+            std::ptr::null(),
+            &callbacks,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        );
         assert!(c.is_null(), "a NULL instance name must be refused");
-        let c = (f.instantiate)(name.as_ptr(), FMI2_CO_SIMULATION, right_guid.as_ptr(), std::ptr::null(), std::ptr::null(), FMI2_FALSE, FMI2_FALSE);
+        let c = (f.instantiate)(
+            name.as_ptr(),
+            FMI2_CO_SIMULATION,
+            right_guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            FMI2_FALSE,
+            FMI2_FALSE,
+        );
         assert!(c.is_null(), "NULL callbacks must be refused");
     }
 }
@@ -134,9 +237,15 @@ fn wrong_guid_through_the_importer_carries_the_fmu_message() {
     // message the FMU logs.
     let mut tampered = plant();
     tampered.description.guid = "{not-the-guid}".into();
-    let err = tampered.instantiate("x", false).err().expect("must be refused");
+    let err = tampered
+        .instantiate("x", false)
+        .err()
+        .expect("must be refused");
     let text = err.to_string();
-    assert!(text.contains("GUID") && text.contains("{not-the-guid}"), "{text}");
+    assert!(
+        text.contains("GUID") && text.contains("{not-the-guid}"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -144,12 +253,16 @@ fn exit_initialization_refuses_an_inconsistent_parameter_set_and_stays_usable() 
     let fmu = plant();
     let mut s = fmu.instantiate("init", false).unwrap();
     s.setup_experiment(None, 0.0, None).unwrap();
-    s.set_real(&[vr(&fmu, "initial_spool_position")], &[0.5]).unwrap();
+    s.set_real(&[vr(&fmu, "initial_spool_position")], &[0.5])
+        .unwrap();
     s.enter_initialization_mode().unwrap();
-    let err = s.exit_initialization_mode().expect_err("spool beyond its stop");
+    let err = s
+        .exit_initialization_mode()
+        .expect_err("spool beyond its stop");
     assert!(err.to_string().contains("initial_spool_position"), "{err}");
     // Fix the parameter (allowed in initialisation mode) and go on.
-    s.set_real(&[vr(&fmu, "initial_spool_position")], &[0.005]).unwrap();
+    s.set_real(&[vr(&fmu, "initial_spool_position")], &[0.005])
+        .unwrap();
     s.exit_initialization_mode().unwrap();
     s.do_step(0.0, 1e-3).unwrap();
 }

@@ -52,27 +52,63 @@ fn table() -> Vec<(&'static str, Vec<State>, Allowed)> {
     vec![
         ("fmi2SetDebugLogging", all.clone(), Allowed::Ok),
         ("fmi2SetupExperiment", vec![Instantiated], Allowed::Ok),
-        ("fmi2EnterInitializationMode", vec![Instantiated], Allowed::Ok),
-        ("fmi2ExitInitializationMode", vec![InitializationMode], Allowed::Ok),
+        (
+            "fmi2EnterInitializationMode",
+            vec![Instantiated],
+            Allowed::Ok,
+        ),
+        (
+            "fmi2ExitInitializationMode",
+            vec![InitializationMode],
+            Allowed::Ok,
+        ),
         ("fmi2Terminate", vec![StepComplete, StepFailed], Allowed::Ok),
         ("fmi2Reset", all.clone(), Allowed::Ok),
         ("fmi2GetReal", after_init.clone(), Allowed::Ok),
         ("fmi2GetInteger", after_init.clone(), Allowed::Ok),
         ("fmi2GetBoolean", after_init.clone(), Allowed::Ok),
         ("fmi2GetString", after_init.clone(), Allowed::Ok),
-        ("fmi2SetReal", vec![Instantiated, InitializationMode, StepComplete], Allowed::Ok),
-        ("fmi2SetInteger", vec![Instantiated, InitializationMode, StepComplete], Allowed::Ok),
-        ("fmi2SetBoolean", vec![Instantiated, InitializationMode], Allowed::Ok),
-        ("fmi2SetString", vec![Instantiated, InitializationMode, StepComplete], Allowed::Ok),
+        (
+            "fmi2SetReal",
+            vec![Instantiated, InitializationMode, StepComplete],
+            Allowed::Ok,
+        ),
+        (
+            "fmi2SetInteger",
+            vec![Instantiated, InitializationMode, StepComplete],
+            Allowed::Ok,
+        ),
+        (
+            "fmi2SetBoolean",
+            vec![Instantiated, InitializationMode],
+            Allowed::Ok,
+        ),
+        (
+            "fmi2SetString",
+            vec![Instantiated, InitializationMode, StepComplete],
+            Allowed::Ok,
+        ),
         ("fmi2GetFMUstate", all.clone(), Allowed::Ok),
         ("fmi2SetFMUstate", all.clone(), Allowed::Ok),
         ("fmi2FreeFMUstate", all.clone(), Allowed::Ok),
         ("fmi2SerializedFMUstateSize", all.clone(), Allowed::Ok),
         ("fmi2SerializeFMUstate", all.clone(), Allowed::Ok),
         ("fmi2DeSerializeFMUstate", all.clone(), Allowed::Ok),
-        ("fmi2GetDirectionalDerivative", after_init.clone(), Allowed::NotProvided),
-        ("fmi2SetRealInputDerivatives", vec![Instantiated, InitializationMode, StepComplete], Allowed::Ok),
-        ("fmi2GetRealOutputDerivatives", stepping.clone(), Allowed::NotProvided),
+        (
+            "fmi2GetDirectionalDerivative",
+            after_init.clone(),
+            Allowed::NotProvided,
+        ),
+        (
+            "fmi2SetRealInputDerivatives",
+            vec![Instantiated, InitializationMode, StepComplete],
+            Allowed::Ok,
+        ),
+        (
+            "fmi2GetRealOutputDerivatives",
+            stepping.clone(),
+            Allowed::NotProvided,
+        ),
         ("fmi2DoStep", vec![StepComplete], Allowed::Ok),
         ("fmi2CancelStep", vec![], Allowed::Ok),
         ("fmi2GetStatus", stepping.clone(), Allowed::Discard),
@@ -100,7 +136,9 @@ fn drive_to(fmu: &Fmu, state: State) -> Slave {
         State::StepFailed => {
             // A road 1e300 m high cannot be integrated: the step is discarded.
             s.set_real(&[vr(fmu, "road.elevation")], &[1e300]).unwrap();
-            let err = s.do_step(1e-3, 1e-3).expect_err("an absurd road must fail the step");
+            let err = s
+                .do_step(1e-3, 1e-3)
+                .expect_err("an absurd road must fail the step");
             assert!(err.to_string().contains("Discard"), "{err}");
         }
         State::Terminated => {
@@ -127,7 +165,12 @@ fn call(fmu: &Fmu, s: &mut Slave, function: &str) -> Fmi2Status {
                 let mut size = 0usize;
                 (f.serialized_fmu_state_size)(c, own_state, &mut size);
                 serialized = vec![0u8; size];
-                (f.serialize_fmu_state)(c, own_state, serialized.as_mut_ptr() as *mut Fmi2Byte, size);
+                (f.serialize_fmu_state)(
+                    c,
+                    own_state,
+                    serialized.as_mut_ptr() as *mut Fmi2Byte,
+                    size,
+                );
             }
         }
     }
@@ -164,11 +207,33 @@ fn call(fmu: &Fmu, s: &mut Slave, function: &str) -> Fmi2Status {
             "fmi2SetFMUstate" => (f.set_fmu_state)(c, own_state),
             "fmi2FreeFMUstate" => (f.free_fmu_state)(c, &mut own_state),
             "fmi2SerializedFMUstateSize" => (f.serialized_fmu_state_size)(c, own_state, &mut size),
-            "fmi2SerializeFMUstate" => (f.serialize_fmu_state)(c, own_state, serialized.as_mut_ptr() as *mut Fmi2Byte, serialized.len()),
-            "fmi2DeSerializeFMUstate" => (f.deserialize_fmu_state)(c, serialized.as_ptr() as *const Fmi2Byte, serialized.len(), &mut new_state),
-            "fmi2GetDirectionalDerivative" => (f.get_directional_derivative)(c, &road, 1, &output, 1, value.as_ptr(), reals.as_mut_ptr()),
-            "fmi2SetRealInputDerivatives" => (f.set_real_input_derivatives)(c, &road, 1, order.as_ptr(), value.as_ptr()),
-            "fmi2GetRealOutputDerivatives" => (f.get_real_output_derivatives)(c, &output, 1, order.as_ptr(), reals.as_mut_ptr()),
+            "fmi2SerializeFMUstate" => (f.serialize_fmu_state)(
+                c,
+                own_state,
+                serialized.as_mut_ptr() as *mut Fmi2Byte,
+                serialized.len(),
+            ),
+            "fmi2DeSerializeFMUstate" => (f.deserialize_fmu_state)(
+                c,
+                serialized.as_ptr() as *const Fmi2Byte,
+                serialized.len(),
+                &mut new_state,
+            ),
+            "fmi2GetDirectionalDerivative" => (f.get_directional_derivative)(
+                c,
+                &road,
+                1,
+                &output,
+                1,
+                value.as_ptr(),
+                reals.as_mut_ptr(),
+            ),
+            "fmi2SetRealInputDerivatives" => {
+                (f.set_real_input_derivatives)(c, &road, 1, order.as_ptr(), value.as_ptr())
+            }
+            "fmi2GetRealOutputDerivatives" => {
+                (f.get_real_output_derivatives)(c, &output, 1, order.as_ptr(), reals.as_mut_ptr())
+            }
             "fmi2DoStep" => {
                 let mut t = 0.0;
                 (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, &mut t);
@@ -176,10 +241,16 @@ fn call(fmu: &Fmu, s: &mut Slave, function: &str) -> Fmi2Status {
             }
             "fmi2CancelStep" => (f.cancel_step)(c),
             "fmi2GetStatus" => (f.get_status)(c, FMI2_DO_STEP_STATUS, &mut status_out),
-            "fmi2GetRealStatus" => (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, reals.as_mut_ptr()),
-            "fmi2GetIntegerStatus" => (f.get_integer_status)(c, FMI2_DO_STEP_STATUS, ints.as_mut_ptr()),
+            "fmi2GetRealStatus" => {
+                (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, reals.as_mut_ptr())
+            }
+            "fmi2GetIntegerStatus" => {
+                (f.get_integer_status)(c, FMI2_DO_STEP_STATUS, ints.as_mut_ptr())
+            }
             "fmi2GetBooleanStatus" => (f.get_boolean_status)(c, FMI2_TERMINATED, ints.as_mut_ptr()),
-            "fmi2GetStringStatus" => (f.get_string_status)(c, FMI2_PENDING_STATUS, strings.as_mut_ptr()),
+            "fmi2GetStringStatus" => {
+                (f.get_string_status)(c, FMI2_PENDING_STATUS, strings.as_mut_ptr())
+            }
             other => panic!("no driver for {other}"),
         }
     };
@@ -216,11 +287,16 @@ fn every_function_in_every_reachable_state_answers_as_the_standard_allows() {
             let context = format!("{function} in {state:?}: status {status}, log {log:?}");
             if allowed {
                 match when_allowed {
-                    Allowed::Ok => assert!(status == FMI2_OK || status == FMI2_WARNING, "{context}"),
+                    Allowed::Ok => {
+                        assert!(status == FMI2_OK || status == FMI2_WARNING, "{context}")
+                    }
                     Allowed::Discard => assert_eq!(status, FMI2_DISCARD, "{context}"),
                     Allowed::NotProvided => {
                         assert_eq!(status, FMI2_ERROR, "{context}");
-                        assert!(log.iter().any(|r| r.message.contains("declares")), "{context}");
+                        assert!(
+                            log.iter().any(|r| r.message.contains("declares")),
+                            "{context}"
+                        );
                     }
                 }
             } else {
@@ -231,7 +307,11 @@ fn every_function_in_every_reachable_state_answers_as_the_standard_allows() {
                 );
             }
             if !allowed || !state_changing(function) {
-                assert_eq!(before, snapshot(&mut s), "{context}: the instance's state changed");
+                assert_eq!(
+                    before,
+                    snapshot(&mut s),
+                    "{context}: the instance's state changed"
+                );
             }
             checked += 1;
         }
@@ -249,7 +329,10 @@ fn free_instance_is_accepted_in_every_reachable_state() {
         // so that its Drop does not free it again.
         unsafe { (f.free_instance)(c) };
         let log = s.take_log();
-        assert!(log.iter().all(|r| r.category != "logStatusError"), "{state:?}: {log:?}");
+        assert!(
+            log.iter().all(|r| r.category != "logStatusError"),
+            "{state:?}: {log:?}"
+        );
         std::mem::forget(s);
     }
 }

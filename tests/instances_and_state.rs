@@ -17,7 +17,9 @@ const OUTPUTS: &[&str] = &[
 ];
 
 fn bits(rows: &[Vec<f64>]) -> Vec<Vec<u64>> {
-    rows.iter().map(|r| r.iter().map(|v| v.to_bits()).collect()).collect()
+    rows.iter()
+        .map(|r| r.iter().map(|v| v.to_bits()).collect())
+        .collect()
 }
 
 fn active_road(t: f64) -> f64 {
@@ -44,7 +46,10 @@ fn two_instances_in_one_process_are_independent_and_identical() {
         run(&fmu, &mut other, t, 1e-3, 1, |t| -active_road(t), OUTPUTS);
     }
     assert_eq!(bits(&rows_a), bits(&rows_b));
-    assert!(rows_a.iter().any(|r| r[0].abs() > 1e-3), "the run must actually move");
+    assert!(
+        rows_a.iter().any(|r| r[0].abs() > 1e-3),
+        "the run must actually move"
+    );
 }
 
 #[test]
@@ -67,7 +72,11 @@ fn fmu_state_restores_the_rest_of_a_run_bit_for_bit() {
     let restored = fresh.deserialize_state(&serialized).unwrap();
     fresh.set_state(&restored).unwrap();
     let from_bytes = run(&fmu, &mut fresh, 0.5, 1e-3, 1500, active_road, OUTPUTS);
-    assert_eq!(bits(&reference), bits(&from_bytes), "fmi2DeSerializeFMUstate");
+    assert_eq!(
+        bits(&reference),
+        bits(&from_bytes),
+        "fmi2DeSerializeFMUstate"
+    );
 
     // The round trip itself is exact.
     let state = fresh.deserialize_state(&serialized).unwrap();
@@ -88,7 +97,10 @@ fn damaged_or_foreign_serialized_states_are_refused() {
         ("header only, cut".into(), good[..10].to_vec()),
         ("payload truncated".into(), good[..good.len() - 1].to_vec()),
         ("one byte appended".into(), [good.clone(), vec![0]].concat()),
-        ("random bytes".into(), (0..good.len()).map(|i| (i * 7919 % 251) as u8).collect()),
+        (
+            "random bytes".into(),
+            (0..good.len()).map(|i| (i * 7919 % 251) as u8).collect(),
+        ),
     ];
     for i in (0..good.len()).step_by(3) {
         let mut flipped = good.clone();
@@ -102,7 +114,11 @@ fn damaged_or_foreign_serialized_states_are_refused() {
         let err = s.deserialize_state(bytes).err();
         assert!(err.is_some(), "{what} was accepted");
     }
-    assert_eq!(before, snapshot(&mut s), "a refused state changed the instance");
+    assert_eq!(
+        before,
+        snapshot(&mut s),
+        "a refused state changed the instance"
+    );
     assert!(cases.len() > 50);
 }
 
@@ -110,9 +126,23 @@ fn damaged_or_foreign_serialized_states_are_refused() {
 fn threads_stepping_their_own_instances_match_a_serial_run() {
     let fmu = std::sync::Arc::new(plant());
     let run_one = |fmu: &active_suspension::import::Fmu, seed: usize| {
-        let mut s = initialized(fmu, &format!("t{seed}"), &[("hydraulic_scale", 0.5 + seed as f64 * 0.25)], &[]);
-        s.set_real(&[vr(fmu, "valve.current")], &[seed as f64]).unwrap();
-        bits(&run(fmu, &mut s, 0.0, 1e-3, 1000, |t| active_road(t) * (1.0 + seed as f64), OUTPUTS))
+        let mut s = initialized(
+            fmu,
+            &format!("t{seed}"),
+            &[("hydraulic_scale", 0.5 + seed as f64 * 0.25)],
+            &[],
+        );
+        s.set_real(&[vr(fmu, "valve.current")], &[seed as f64])
+            .unwrap();
+        bits(&run(
+            fmu,
+            &mut s,
+            0.0,
+            1e-3,
+            1000,
+            |t| active_road(t) * (1.0 + seed as f64),
+            OUTPUTS,
+        ))
     };
     let serial: Vec<_> = (0..4).map(|k| run_one(&fmu, k)).collect();
     let threads: Vec<_> = (0..4)

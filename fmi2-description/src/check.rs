@@ -9,7 +9,10 @@ use std::collections::{HashMap, HashSet};
 pub fn problems(md: &ModelDescription) -> Vec<String> {
     let mut out = Vec::new();
     if md.fmi_version != "2.0" {
-        out.push(format!("fmiVersion is '{}', expected '2.0'", md.fmi_version));
+        out.push(format!(
+            "fmiVersion is '{}', expected '2.0'",
+            md.fmi_version
+        ));
     }
     match &md.co_simulation {
         None => out.push("no CoSimulation element".into()),
@@ -43,7 +46,10 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
             out.push(format!("variable name '{}' is used twice", v.name));
         }
         let Some(kind) = v.kind() else {
-            out.push(format!("variable '{}' must have exactly one type element", v.name));
+            out.push(format!(
+                "variable '{}' must have exactly one type element",
+                v.name
+            ));
             continue;
         };
         if let Some(other) = refs.insert((kind, v.value_reference), &v.name) {
@@ -54,7 +60,10 @@ pub fn problems(md: &ModelDescription) -> Vec<String> {
         }
         if let Some(unit) = v.real.as_ref().and_then(|r| r.unit.as_deref()) {
             if !units.contains(unit) {
-                out.push(format!("variable '{}' uses undeclared unit '{unit}'", v.name));
+                out.push(format!(
+                    "variable '{}' uses undeclared unit '{unit}'",
+                    v.name
+                ));
             }
         }
         if let Some(e) = &v.enumeration {
@@ -94,7 +103,10 @@ fn check_variable(v: &ScalarVariable, out: &mut Vec<String>) {
         ));
     }
     if v.variability == V::Continuous && !matches!(v.kind(), Some(ValueKind::Real)) {
-        out.push(format!("variable '{}': only Real variables can be continuous", v.name));
+        out.push(format!(
+            "variable '{}': only Real variables can be continuous",
+            v.name
+        ));
     }
     let initial = v.effective_initial();
     let has_start = v.start_as_text().is_some();
@@ -120,7 +132,10 @@ fn check_variable(v: &ScalarVariable, out: &mut Vec<String>) {
         }
         if let Some(s) = r.start {
             if r.min.is_some_and(|lo| s < lo) || r.max.is_some_and(|hi| s > hi) {
-                out.push(format!("variable '{}': start {s} is outside [min, max]", v.name));
+                out.push(format!(
+                    "variable '{}': start {s} is outside [min, max]",
+                    v.name
+                ));
             }
         }
     }
@@ -128,7 +143,8 @@ fn check_variable(v: &ScalarVariable, out: &mut Vec<String>) {
 
 fn check_structure(md: &ModelDescription, out: &mut Vec<String>) {
     let vars = md.variables();
-    let by_index = |i: usize| -> Option<&ScalarVariable> { i.checked_sub(1).and_then(|k| vars.get(k)) };
+    let by_index =
+        |i: usize| -> Option<&ScalarVariable> { i.checked_sub(1).and_then(|k| vars.get(k)) };
 
     let expected_outputs: Vec<usize> = vars
         .iter()
@@ -158,7 +174,10 @@ fn check_structure(md: &ModelDescription, out: &mut Vec<String>) {
         .enumerate()
         .filter(|(_, v)| {
             (v.causality == Causality::Output
-                && matches!(v.effective_initial(), Some(Initial::Approx | Initial::Calculated)))
+                && matches!(
+                    v.effective_initial(),
+                    Some(Initial::Approx | Initial::Calculated)
+                ))
                 || v.causality == Causality::CalculatedParameter
         })
         .map(|(k, _)| k + 1)
@@ -223,6 +242,74 @@ fn check_dependencies(
                     ));
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plant_xml() -> String {
+        std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../modelDescription/QuarterCarPlant.xml"
+        ))
+        .expect("the plant's modelDescription is in the repository")
+    }
+
+    #[test]
+    fn the_plant_description_is_consistent() {
+        let md = ModelDescription::parse(&plant_xml()).unwrap();
+        assert_eq!(problems(&md), Vec::<String>::new());
+        assert_eq!(md.variables().len(), 39);
+    }
+
+    #[test]
+    fn drift_between_variables_and_structure_is_caught() {
+        let xml = plant_xml();
+        let cases = [
+            (
+                "an output missing from Outputs",
+                xml.replace(
+                    "<Unknown index=\"12\" dependencies=\"1\" dependenciesKind=\"constant\"/>",
+                    "",
+                ),
+            ),
+            (
+                "a duplicated value reference",
+                xml.replace("valueReference=\"101\"", "valueReference=\"100\""),
+            ),
+            (
+                "an undeclared unit",
+                xml.replace(
+                    "<Real unit=\"kg\" start=\"40\"",
+                    "<Real unit=\"stone\" start=\"40\"",
+                ),
+            ),
+            (
+                "an output depending on an output",
+                xml.replace(
+                    "dependencies=\"1\" dependenciesKind",
+                    "dependencies=\"3\" dependenciesKind",
+                ),
+            ),
+            (
+                "a parameter without start",
+                xml.replace(
+                    "<Real unit=\"kg\" start=\"443\" min=\"1e-3\"/>",
+                    "<Real unit=\"kg\" min=\"1e-3\"/>",
+                ),
+            ),
+            (
+                "a start outside its range",
+                xml.replace("start=\"443\" min=\"1e-3\"", "start=\"-1\" min=\"1e-3\""),
+            ),
+        ];
+        for (what, text) in cases {
+            assert_ne!(text, xml, "{what}: the edit did not apply");
+            let md = ModelDescription::parse(&text).unwrap();
+            assert!(!problems(&md).is_empty(), "{what} was not caught");
         }
     }
 }

@@ -241,7 +241,8 @@ pub unsafe fn instantiate<M: Model>(
 pub unsafe fn free_instance<M: Model>(c: Fmi2Component) {
     guarded((), || {
         // SAFETY: forwarded contract.
-        let status = unsafe { with_instance::<M>(c, |s| s.instance.free_instance().map(|_| Status::Ok)) };
+        let status =
+            unsafe { with_instance::<M>(c, |s| s.instance.free_instance().map(|_| Status::Ok)) };
         if status != FMI2_OK {
             return;
         }
@@ -272,7 +273,8 @@ pub unsafe fn set_debug_logging<M: Model>(
                 for p in list {
                     names.push(read_str(*p).ok_or_else(|| bad_pointer("a category name"))?);
                 }
-                s.instance.set_debug_logging(logging_on != FMI2_FALSE, &names)
+                s.instance
+                    .set_debug_logging(logging_on != FMI2_FALSE, &names)
             })
         }
     })
@@ -324,22 +326,37 @@ macro_rules! simple_call {
     };
 }
 
-simple_call!(enter_initialization_mode, enter_initialization_mode, "fmi2EnterInitializationMode");
-simple_call!(exit_initialization_mode, exit_initialization_mode, "fmi2ExitInitializationMode");
+simple_call!(
+    enter_initialization_mode,
+    enter_initialization_mode,
+    "fmi2EnterInitializationMode"
+);
+simple_call!(
+    exit_initialization_mode,
+    exit_initialization_mode,
+    "fmi2ExitInitializationMode"
+);
 simple_call!(terminate, terminate, "fmi2Terminate");
 simple_call!(reset, reset, "fmi2Reset");
 simple_call!(cancel_step, cancel_step, "fmi2CancelStep");
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_real<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut f64) -> Fmi2Status {
+pub unsafe fn get_real<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *mut f64,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
             with_instance::<M>(c, |s| {
                 let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
                 let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get(ValueKind::Real, vrs, |v, r| crate::VariableStore::get_real(v, r))?;
+                let got = s.instance.get(ValueKind::Real, vrs, |v, r| {
+                    crate::VariableStore::get_real(v, r)
+                })?;
                 out.copy_from_slice(&got);
                 Ok(Status::Ok)
             })
@@ -349,14 +366,21 @@ pub unsafe fn get_real<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, val
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_integer<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut Fmi2Integer) -> Fmi2Status {
+pub unsafe fn get_integer<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *mut Fmi2Integer,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
             with_instance::<M>(c, |s| {
                 let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
                 let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get(ValueKind::Integer, vrs, |v, r| crate::VariableStore::get_integer(v, r))?;
+                let got = s.instance.get(ValueKind::Integer, vrs, |v, r| {
+                    crate::VariableStore::get_integer(v, r)
+                })?;
                 out.copy_from_slice(&got);
                 Ok(Status::Ok)
             })
@@ -366,14 +390,21 @@ pub unsafe fn get_integer<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, 
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_boolean<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut Fmi2Boolean) -> Fmi2Status {
+pub unsafe fn get_boolean<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
             with_instance::<M>(c, |s| {
                 let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
                 let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get(ValueKind::Boolean, vrs, |v, r| crate::VariableStore::get_boolean(v, r))?;
+                let got = s.instance.get(ValueKind::Boolean, vrs, |v, r| {
+                    crate::VariableStore::get_boolean(v, r)
+                })?;
                 for (o, g) in out.iter_mut().zip(got) {
                     *o = if g { FMI2_TRUE } else { FMI2_FALSE };
                 }
@@ -385,7 +416,12 @@ pub unsafe fn get_boolean<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, 
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_string<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *mut Fmi2String) -> Fmi2Status {
+pub unsafe fn get_string<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -407,14 +443,20 @@ pub unsafe fn get_string<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, v
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn set_real<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const f64) -> Fmi2Status {
+pub unsafe fn set_real<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *const f64,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
             with_instance::<M>(c, |s| {
                 let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
                 let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                s.instance.log_call(|| format!("fmi2SetReal({vrs:?}, {vals:?})"));
+                s.instance
+                    .log_call(|| format!("fmi2SetReal({vrs:?}, {vals:?})"));
                 let values: Vec<Value> = vals.iter().map(|x| Value::Real(*x)).collect();
                 s.instance.set(ValueKind::Real, vrs, &values)
             })
@@ -424,14 +466,20 @@ pub unsafe fn set_real<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, val
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn set_integer<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const Fmi2Integer) -> Fmi2Status {
+pub unsafe fn set_integer<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *const Fmi2Integer,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
             with_instance::<M>(c, |s| {
                 let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
                 let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                s.instance.log_call(|| format!("fmi2SetInteger({vrs:?}, {vals:?})"));
+                s.instance
+                    .log_call(|| format!("fmi2SetInteger({vrs:?}, {vals:?})"));
                 let values: Vec<Value> = vals.iter().map(|x| Value::Integer(*x)).collect();
                 s.instance.set(ValueKind::Integer, vrs, &values)
             })
@@ -441,15 +489,24 @@ pub unsafe fn set_integer<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, 
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn set_boolean<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const Fmi2Boolean) -> Fmi2Status {
+pub unsafe fn set_boolean<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *const Fmi2Boolean,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
             with_instance::<M>(c, |s| {
                 let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
                 let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                s.instance.log_call(|| format!("fmi2SetBoolean({vrs:?}, {vals:?})"));
-                let values: Vec<Value> = vals.iter().map(|x| Value::Boolean(*x != FMI2_FALSE)).collect();
+                s.instance
+                    .log_call(|| format!("fmi2SetBoolean({vrs:?}, {vals:?})"));
+                let values: Vec<Value> = vals
+                    .iter()
+                    .map(|x| Value::Boolean(*x != FMI2_FALSE))
+                    .collect();
                 s.instance.set(ValueKind::Boolean, vrs, &values)
             })
         }
@@ -458,7 +515,12 @@ pub unsafe fn set_boolean<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, 
 
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements, each string NUL-terminated.
-pub unsafe fn set_string<M: Model>(c: Fmi2Component, vr: *const u32, n: usize, value: *const Fmi2String) -> Fmi2Status {
+pub unsafe fn set_string<M: Model>(
+    c: Fmi2Component,
+    vr: *const u32,
+    n: usize,
+    value: *const Fmi2String,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -533,12 +595,18 @@ pub unsafe fn get_directional_derivative<M: Model>(c: Fmi2Component) -> Fmi2Stat
 
 /// # Safety
 /// `c` is NULL or a live component.
-pub unsafe fn do_step<M: Model>(c: Fmi2Component, time: f64, size: f64, _no_prior: Fmi2Boolean) -> Fmi2Status {
+pub unsafe fn do_step<M: Model>(
+    c: Fmi2Component,
+    time: f64,
+    size: f64,
+    _no_prior: Fmi2Boolean,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
             with_instance::<M>(c, |s| {
-                s.instance.log_call(|| format!("fmi2DoStep({time}, {size})"));
+                s.instance
+                    .log_call(|| format!("fmi2DoStep({time}, {size})"));
                 s.instance.do_step(time, size)
             })
         }
@@ -547,7 +615,11 @@ pub unsafe fn do_step<M: Model>(c: Fmi2Component, time: f64, size: f64, _no_prio
 
 /// # Safety
 /// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKind, value: *mut Fmi2Status) -> Fmi2Status {
+pub unsafe fn get_status<M: Model>(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    value: *mut Fmi2Status,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -563,7 +635,11 @@ pub unsafe fn get_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKind, valu
 
 /// # Safety
 /// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_real_status<M: Model>(c: Fmi2Component, kind: Fmi2StatusKind, value: *mut f64) -> Fmi2Status {
+pub unsafe fn get_real_status<M: Model>(
+    c: Fmi2Component,
+    kind: Fmi2StatusKind,
+    value: *mut f64,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -583,7 +659,11 @@ pub unsafe fn get_real_status<M: Model>(c: Fmi2Component, kind: Fmi2StatusKind, 
 
 /// # Safety
 /// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_integer_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKind, value: *mut Fmi2Integer) -> Fmi2Status {
+pub unsafe fn get_integer_status<M: Model>(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    value: *mut Fmi2Integer,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -599,7 +679,11 @@ pub unsafe fn get_integer_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKi
 
 /// # Safety
 /// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_boolean_status<M: Model>(c: Fmi2Component, kind: Fmi2StatusKind, value: *mut Fmi2Boolean) -> Fmi2Status {
+pub unsafe fn get_boolean_status<M: Model>(
+    c: Fmi2Component,
+    kind: Fmi2StatusKind,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -610,7 +694,11 @@ pub unsafe fn get_boolean_status<M: Model>(c: Fmi2Component, kind: Fmi2StatusKin
                 if kind != FMI2_TERMINATED {
                     s.instance.no_such_status("fmi2GetBooleanStatus")?;
                 }
-                *value = if s.instance.terminated_status()? { FMI2_TRUE } else { FMI2_FALSE };
+                *value = if s.instance.terminated_status()? {
+                    FMI2_TRUE
+                } else {
+                    FMI2_FALSE
+                };
                 Ok(Status::Ok)
             })
         }
@@ -619,7 +707,11 @@ pub unsafe fn get_boolean_status<M: Model>(c: Fmi2Component, kind: Fmi2StatusKin
 
 /// # Safety
 /// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_string_status<M: Model>(c: Fmi2Component, _kind: Fmi2StatusKind, value: *mut Fmi2String) -> Fmi2Status {
+pub unsafe fn get_string_status<M: Model>(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -684,7 +776,11 @@ pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuStat
 
 /// # Safety
 /// `c` is NULL or a live component; `size` is NULL or writable.
-pub unsafe fn serialized_fmu_state_size<M: Model>(c: Fmi2Component, state: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -701,7 +797,12 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(c: Fmi2Component, state: Fmi2F
 
 /// # Safety
 /// `c` is NULL or a live component; `buffer` holds `size` writable bytes.
-pub unsafe fn serialize_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState, buffer: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    buffer: *mut Fmi2Byte,
+    size: usize,
+) -> Fmi2Status {
     guarded(FMI2_ERROR, || {
         // SAFETY: forwarded contract.
         unsafe {
@@ -713,7 +814,8 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuStat
                         bytes.len()
                     )));
                 }
-                let out = slice_mut(buffer as *mut u8, size).ok_or_else(|| bad_pointer("serializedState"))?;
+                let out = slice_mut(buffer as *mut u8, size)
+                    .ok_or_else(|| bad_pointer("serializedState"))?;
                 out.copy_from_slice(&bytes);
                 Ok(Status::Ok)
             })
@@ -736,7 +838,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
                 if state.is_null() {
                     return Err(bad_pointer("FMUstate"));
                 }
-                let bytes = slice(buffer as *const u8, size).ok_or_else(|| bad_pointer("serializedState"))?;
+                let bytes = slice(buffer as *const u8, size)
+                    .ok_or_else(|| bad_pointer("serializedState"))?;
                 let existing = (!(*state).is_null()).then(|| *state as usize);
                 let handle = s.instance.deserialize_fmu_state(bytes, existing)?;
                 *state = handle as Fmi2FmuState;
@@ -761,18 +864,37 @@ macro_rules! export_fmi2_cosimulation {
             type M = $model;
 
             #[no_mangle]
-            pub extern "C" fn fmi2GetTypesPlatform() -> Fmi2String { e::get_types_platform() }
+            pub extern "C" fn fmi2GetTypesPlatform() -> Fmi2String {
+                e::get_types_platform()
+            }
             #[no_mangle]
-            pub extern "C" fn fmi2GetVersion() -> Fmi2String { e::get_version() }
+            pub extern "C" fn fmi2GetVersion() -> Fmi2String {
+                e::get_version()
+            }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, cats: *const Fmi2String) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: Fmi2Component,
+                on: Fmi2Boolean,
+                n: usize,
+                cats: *const Fmi2String,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::set_debug_logging::<M>(c, on, n, cats) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2Instantiate(name: Fmi2String, ty: Fmi2Type, guid: Fmi2String, resources: Fmi2String, functions: *const Fmi2CallbackFunctions, visible: Fmi2Boolean, logging_on: Fmi2Boolean) -> Fmi2Component {
+            pub unsafe extern "C" fn fmi2Instantiate(
+                name: Fmi2String,
+                ty: Fmi2Type,
+                guid: Fmi2String,
+                resources: Fmi2String,
+                functions: *const Fmi2CallbackFunctions,
+                visible: Fmi2Boolean,
+                logging_on: Fmi2Boolean,
+            ) -> Fmi2Component {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::instantiate::<M>(name, ty, guid, resources, functions, visible, logging_on) }
+                unsafe {
+                    e::instantiate::<M>(name, ty, guid, resources, functions, visible, logging_on)
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
@@ -780,7 +902,14 @@ macro_rules! export_fmi2_cosimulation {
                 unsafe { e::free_instance::<M>(c) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, tol_defined: Fmi2Boolean, tol: Fmi2Real, start: Fmi2Real, stop_defined: Fmi2Boolean, stop: Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetupExperiment(
+                c: Fmi2Component,
+                tol_defined: Fmi2Boolean,
+                tol: Fmi2Real,
+                start: Fmi2Real,
+                stop_defined: Fmi2Boolean,
+                stop: Fmi2Real,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) }
             }
@@ -805,92 +934,180 @@ macro_rules! export_fmi2_cosimulation {
                 unsafe { e::reset::<M>(c) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Real,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_real::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Integer) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Integer,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_integer::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2Boolean) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_boolean::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *mut Fmi2String) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *mut Fmi2String,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_string::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Real,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::set_real::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Integer) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Integer,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::set_integer::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2Boolean) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2Boolean,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::set_boolean::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, v: *const Fmi2String) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetString(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                v: *const Fmi2String,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::set_string::<M>(c, vr, n, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: Fmi2Component,
+                s: *mut Fmi2FmuState,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, s: Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::set_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, s: *mut Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: Fmi2Component,
+                s: *mut Fmi2FmuState,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::free_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, s: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                size: *mut usize,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::serialized_fmu_state_size::<M>(c, s, size) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, s: Fmi2FmuState, buf: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: Fmi2Component,
+                s: Fmi2FmuState,
+                buf: *mut Fmi2Byte,
+                size: usize,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::serialize_fmu_state::<M>(c, s, buf, size) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, buf: *const Fmi2Byte, size: usize, s: *mut Fmi2FmuState) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: Fmi2Component,
+                buf: *const Fmi2Byte,
+                size: usize,
+                s: *mut Fmi2FmuState,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::deserialize_fmu_state::<M>(c, buf, size, s) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: Fmi2Component, _u: *const Fmi2ValueReference, _nu: usize, _z: *const Fmi2ValueReference, _nz: usize, _dv: *const Fmi2Real, _dz: *mut Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+                c: Fmi2Component,
+                _u: *const Fmi2ValueReference,
+                _nu: usize,
+                _z: *const Fmi2ValueReference,
+                _nz: usize,
+                _dv: *const Fmi2Real,
+                _dz: *mut Fmi2Real,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_directional_derivative::<M>(c) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, order: *const Fmi2Integer, v: *const Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                order: *const Fmi2Integer,
+                v: *const Fmi2Real,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::set_real_input_derivatives::<M>(c, vr, n, order, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, n: usize, order: *const Fmi2Integer, v: *mut Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+                c: Fmi2Component,
+                vr: *const Fmi2ValueReference,
+                n: usize,
+                order: *const Fmi2Integer,
+                v: *mut Fmi2Real,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_real_output_derivatives::<M>(c, vr, n, order, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, t: Fmi2Real, h: Fmi2Real, no_prior: Fmi2Boolean) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2DoStep(
+                c: Fmi2Component,
+                t: Fmi2Real,
+                h: Fmi2Real,
+                no_prior: Fmi2Boolean,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::do_step::<M>(c, t, h, no_prior) }
             }
@@ -900,27 +1117,47 @@ macro_rules! export_fmi2_cosimulation {
                 unsafe { e::cancel_step::<M>(c) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Status) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Status,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_status::<M>(c, k, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Real) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Real,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_real_status::<M>(c, k, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Integer) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Integer,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_integer_status::<M>(c, k, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2Boolean) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2Boolean,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_boolean_status::<M>(c, k, v) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, k: Fmi2StatusKind, v: *mut Fmi2String) -> Fmi2Status {
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: Fmi2Component,
+                k: Fmi2StatusKind,
+                v: *mut Fmi2String,
+            ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
                 unsafe { e::get_string_status::<M>(c, k, v) }
             }

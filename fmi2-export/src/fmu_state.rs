@@ -33,7 +33,8 @@ pub fn guid_hash(guid: &str) -> u64 {
 pub fn serialize<M: Model>(snapshot: &Snapshot<M>) -> Result<Vec<u8>, String> {
     let payload = postcard::to_allocvec(&snapshot.core)
         .map_err(|e| format!("FMU state could not be encoded: {e}"))?;
-    let length = u32::try_from(payload.len()).map_err(|_| "FMU state larger than 4 GiB".to_string())?;
+    let length =
+        u32::try_from(payload.len()).map_err(|_| "FMU state larger than 4 GiB".to_string())?;
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -48,7 +49,12 @@ fn field<const N: usize>(bytes: &[u8], at: usize) -> Result<[u8; N], String> {
     bytes
         .get(at..at + N)
         .and_then(|s| s.try_into().ok())
-        .ok_or_else(|| format!("truncated: {} bytes, the header alone needs {HEADER_LEN}", bytes.len()))
+        .ok_or_else(|| {
+            format!(
+                "truncated: {} bytes, the header alone needs {HEADER_LEN}",
+                bytes.len()
+            )
+        })
 }
 
 pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
@@ -58,17 +64,25 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
     }
     let version = u16::from_le_bytes(field(bytes, 8)?);
     if version != FORMAT_VERSION {
-        return Err(format!("serialized with format version {version}, this FMU reads version {FORMAT_VERSION}"));
+        return Err(format!(
+            "serialized with format version {version}, this FMU reads version {FORMAT_VERSION}"
+        ));
     }
     let guid = u64::from_le_bytes(field(bytes, 10)?);
     if guid != guid_hash(M::GUID) {
-        return Err(format!("the state belongs to another FMU (GUID differs from {})", M::GUID));
+        return Err(format!(
+            "the state belongs to another FMU (GUID differs from {})",
+            M::GUID
+        ));
     }
     let length = u32::from_le_bytes(field(bytes, 18)?) as usize;
     let crc = u32::from_le_bytes(field(bytes, 22)?);
     let payload = &bytes[HEADER_LEN..];
     if payload.len() != length {
-        return Err(format!("payload is {} bytes, the header says {length}", payload.len()));
+        return Err(format!(
+            "payload is {} bytes, the header says {length}",
+            payload.len()
+        ));
     }
     if crc32fast::hash(payload) != crc {
         return Err("checksum mismatch: the state was corrupted".into());

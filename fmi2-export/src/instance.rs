@@ -106,7 +106,12 @@ pub const CATEGORY_CALLS: &str = "logCalls";
 impl<M: Model> Instance<M> {
     /// `fmi2Instantiate` after its C arguments were read. `Err` carries the message that
     /// explains why no instance was created.
-    pub fn new(name: &str, guid: &str, logging_on: bool, sink: Box<dyn LogSink>) -> Result<Self, String> {
+    pub fn new(
+        name: &str,
+        guid: &str,
+        logging_on: bool,
+        sink: Box<dyn LogSink>,
+    ) -> Result<Self, String> {
         if guid != M::GUID {
             return Err(format!(
                 "fmi2Instantiate: GUID '{guid}' does not match this FMU's '{}' (the modelDescription.xml and the binary are from different builds)",
@@ -221,7 +226,9 @@ impl<M: Model> Instance<M> {
     pub fn setup_experiment(&mut self, experiment: Experiment) -> CallResult<Status> {
         self.require(Call::SetupExperiment)?;
         if !experiment.start_time.is_finite() {
-            return Err(Refusal::error("fmi2SetupExperiment: startTime must be finite"));
+            return Err(Refusal::error(
+                "fmi2SetupExperiment: startTime must be finite",
+            ));
         }
         if let Some(stop) = experiment.stop_time {
             if !(stop.is_finite() && stop >= experiment.start_time) {
@@ -257,7 +264,9 @@ impl<M: Model> Instance<M> {
     fn initialized_copy(&self, deliver_log: bool) -> CallResult<(Core<M>, Status)> {
         let mut core = self.core.clone();
         let mut log = ModelLog::default();
-        let result = core.model.initialize(&mut core.vars, &core.experiment, &mut log);
+        let result = core
+            .model
+            .initialize(&mut core.vars, &core.experiment, &mut log);
         let status = if deliver_log {
             self.deliver(&mut log)
         } else {
@@ -265,9 +274,7 @@ impl<M: Model> Instance<M> {
         };
         match result {
             Ok(()) => Ok((core, status)),
-            Err(message) => Err(Refusal::error(format!(
-                "initialisation failed: {message}"
-            ))),
+            Err(message) => Err(Refusal::error(format!("initialisation failed: {message}"))),
         }
     }
 
@@ -331,7 +338,9 @@ impl<M: Model> Instance<M> {
     pub fn set(&mut self, kind: ValueKind, vrs: &[u32], values: &[Value]) -> CallResult<Status> {
         self.require(Call::SetValues)?;
         if vrs.len() != values.len() {
-            return Err(Refusal::error("value references and values differ in number"));
+            return Err(Refusal::error(
+                "value references and values differ in number",
+            ));
         }
         for (vr, value) in vrs.iter().zip(values) {
             let info = Self::info(*vr, kind).ok_or_else(|| {
@@ -576,10 +585,9 @@ impl<M: Model> Instance<M> {
     }
 
     fn known(&self, handle: StateHandle) -> CallResult<&Snapshot<M>> {
-        self.states
-            .get(&handle)
-            .map(|b| &**b)
-            .ok_or_else(|| Refusal::error("FMUstate is not a state of this instance (freed, or from elsewhere)"))
+        self.states.get(&handle).map(|b| &**b).ok_or_else(|| {
+            Refusal::error("FMUstate is not a state of this instance (freed, or from elsewhere)")
+        })
     }
 
     pub fn serialize_fmu_state(&self, handle: StateHandle) -> CallResult<Vec<u8>> {
@@ -594,11 +602,14 @@ impl<M: Model> Instance<M> {
             .map_err(Refusal::error)
     }
 
-    pub fn deserialize_fmu_state(&mut self, bytes: &[u8], existing: Option<StateHandle>) -> CallResult<StateHandle> {
+    pub fn deserialize_fmu_state(
+        &mut self,
+        bytes: &[u8],
+        existing: Option<StateHandle>,
+    ) -> CallResult<StateHandle> {
         self.require(Call::DeSerializeFmuState)?;
-        let snapshot = fmu_state::deserialize::<M>(bytes).map_err(|e| {
-            Refusal::error(format!("fmi2DeSerializeFMUstate: {e}"))
-        })?;
+        let snapshot = fmu_state::deserialize::<M>(bytes)
+            .map_err(|e| Refusal::error(format!("fmi2DeSerializeFMUstate: {e}")))?;
         match existing {
             Some(h) => match self.states.get_mut(&h) {
                 Some(slot) => {

@@ -168,3 +168,6 @@ pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
         log: &mut ModelLog,
     ) -> Result<(), StepFailure>;
 }
+
+#[cfg(test)]
+mod tests;

@@ -95,7 +95,12 @@ pub fn allowed(call: Call, state: FmiState) -> bool {
     use FmiState as S;
     let after_init = matches!(
         state,
-        S::InitializationMode | S::StepComplete | S::StepFailed | S::StepCanceled | S::Terminated | S::Error
+        S::InitializationMode
+            | S::StepComplete
+            | S::StepFailed
+            | S::StepCanceled
+            | S::Terminated
+            | S::Error
     );
     let living = matches!(
         state,
@@ -115,7 +120,10 @@ pub fn allowed(call: Call, state: FmiState) -> bool {
         Call::Terminate => matches!(state, S::StepComplete | S::StepFailed | S::StepCanceled),
         Call::GetValues | Call::GetDirectionalDerivative => after_init,
         Call::SetValues | Call::SetRealInputDerivatives => {
-            matches!(state, S::Instantiated | S::InitializationMode | S::StepComplete)
+            matches!(
+                state,
+                S::Instantiated | S::InitializationMode | S::StepComplete
+            )
         }
         Call::GetFmuState
         | Call::SetFmuState
@@ -124,7 +132,10 @@ pub fn allowed(call: Call, state: FmiState) -> bool {
         | Call::SerializeFmuState
         | Call::DeSerializeFmuState => living,
         Call::GetRealOutputDerivatives => {
-            matches!(state, S::StepComplete | S::StepFailed | S::StepCanceled | S::Terminated | S::Error)
+            matches!(
+                state,
+                S::StepComplete | S::StepFailed | S::StepCanceled | S::Terminated | S::Error
+            )
         }
         Call::DoStep => state == S::StepComplete,
         Call::CancelStep => state == S::StepInProgress,

@@ -117,7 +117,8 @@ impl Sdirk2 {
                     self.statistics.accepted += 1;
                     t = if last { t1 } else { t + h };
                     x = x_new;
-                    let factor = (SAFETY * error.max(1e-10).powf(-0.5)).clamp(MAX_SHRINK, MAX_GROWTH);
+                    let factor =
+                        (SAFETY * error.max(1e-10).powf(-0.5)).clamp(MAX_SHRINK, MAX_GROWTH);
                     // The last step of a communication interval is often cut short; its
                     // suggestion would shrink the next interval's first step needlessly.
                     if !last {

@@ -6,6 +6,8 @@ pub mod integrator;
 pub mod plant;
 
 mod generated {
+    // Generated code is regular rather than idiomatic (empty structs, one-arm matches).
+    #![allow(clippy::derivable_impls, clippy::match_single_binding)]
     include!(concat!(env!("OUT_DIR"), "/model_description.rs"));
 }
 pub use generated::*;
@@ -106,7 +108,9 @@ impl QuarterCar {
                     self.state[PRESSURE], physics.p_s
                 ));
             } else {
-                log.event(format!("t = {time:.6} s: load pressure back below the supply pressure"));
+                log.event(format!(
+                    "t = {time:.6} s: load pressure back below the supply pressure"
+                ));
             }
             self.pressure_at_supply = at_supply;
         }

@@ -106,7 +106,9 @@ impl Physics {
 
     /// F_p without its square-root damper term, which the integrator treats apart.
     pub fn passive_force_smooth(&self, d: f64, dv: f64) -> f64 {
-        -self.k_l * d - self.k_n * d.powi(3) + self.c_l * dv + self.c_s * dv.abs()
+        -self.k_l * d - self.k_n * d.powi(3)
+            + self.c_l * dv
+            + self.c_s * dv.abs()
             + self.bump_stop_force(d)
     }
 

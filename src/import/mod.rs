@@ -110,7 +110,9 @@ impl Fmu {
             let dir = tempfile::Builder::new()
                 .prefix("fmu-")
                 .tempdir()
-                .map_err(|e| archive_error(format!("cannot create a directory to unpack into: {e}")))?;
+                .map_err(|e| {
+                    archive_error(format!("cannot create a directory to unpack into: {e}"))
+                })?;
             unpack(path, dir.path()).map_err(archive_error)?;
             (dir.path().to_path_buf(), Some(dir))
         };
@@ -137,10 +139,10 @@ impl Fmu {
             describe("the FMU has no CoSimulation element (Model Exchange only); this master runs Co-Simulation FMUs".into())
         })?;
         let model_identifier = cs.model_identifier.clone();
-        let binary = root
-            .join("binaries")
-            .join(platform_folder())
-            .join(format!("{model_identifier}{}", std::env::consts::DLL_SUFFIX));
+        let binary = root.join("binaries").join(platform_folder()).join(format!(
+            "{model_identifier}{}",
+            std::env::consts::DLL_SUFFIX
+        ));
         if !binary.is_file() {
             return Err(ImportError::Binary {
                 path: path.to_path_buf(),
@@ -218,7 +220,8 @@ pub fn platform_folder() -> &'static str {
 /// Unpacks a zip archive, refusing entries that would land outside `into`.
 fn unpack(archive: &Path, into: &Path) -> Result<(), String> {
     let file = std::fs::File::open(archive).map_err(|e| format!("cannot open: {e}"))?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("not a valid FMU (zip) archive: {e}"))?;
+    let mut zip =
+        zip::ZipArchive::new(file).map_err(|e| format!("not a valid FMU (zip) archive: {e}"))?;
     for i in 0..zip.len() {
         let mut entry = zip
             .by_index(i)

@@ -24,7 +24,14 @@ struct ShimEnvironment {
 }
 
 unsafe extern "C" {
-    fn suspension_fmi2_logger(env: *mut c_void, name: *const c_char, status: c_int, category: *const c_char, message: *const c_char, ...);
+    fn suspension_fmi2_logger(
+        env: *mut c_void,
+        name: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
 }
 
 struct LogBuffer {
@@ -61,7 +68,10 @@ unsafe extern "C" fn collect(
             message: text(message),
         };
         if buffer.echo {
-            eprintln!("[{}] {:?} {}: {}", record.instance, record.status, record.category, record.message);
+            eprintln!(
+                "[{}] {:?} {}: {}",
+                record.instance, record.status, record.category, record.message
+            );
         }
         if let Ok(mut records) = buffer.records.lock() {
             records.push(record);
@@ -190,15 +200,34 @@ impl Slave {
         })
     }
 
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<Status, ImportError> {
-        let owned: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap_or_default()).collect();
+    pub fn set_debug_logging(
+        &mut self,
+        on: bool,
+        categories: &[&str],
+    ) -> Result<Status, ImportError> {
+        let owned: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap_or_default())
+            .collect();
         let ptrs: Vec<*const c_char> = owned.iter().map(|c| c.as_ptr()).collect();
         // SAFETY: `ptrs` holds `len` valid C strings for the call.
-        let code = unsafe { (self.functions.set_debug_logging)(self.component, i32::from(on), ptrs.len(), ptrs.as_ptr()) };
+        let code = unsafe {
+            (self.functions.set_debug_logging)(
+                self.component,
+                i32::from(on),
+                ptrs.len(),
+                ptrs.as_ptr(),
+            )
+        };
         self.check("fmi2SetDebugLogging", code)
     }
 
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<Status, ImportError> {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<Status, ImportError> {
         // SAFETY: plain values.
         let code = unsafe {
             (self.functions.setup_experiment)(
@@ -242,7 +271,9 @@ impl Slave {
             return Err(self.misbehaved("set_real: value references and values differ in number"));
         }
         // SAFETY: both slices hold `len` elements.
-        let code = unsafe { (self.functions.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let code = unsafe {
+            (self.functions.set_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
         self.check("fmi2SetReal", code)
     }
 
@@ -251,45 +282,68 @@ impl Slave {
             return Err(self.misbehaved("get_real: value references and values differ in number"));
         }
         // SAFETY: both slices hold `len` elements.
-        let code = unsafe { (self.functions.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        let code = unsafe {
+            (self.functions.get_real)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
+        };
         self.check("fmi2GetReal", code)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<Status, ImportError> {
         if vrs.len() != values.len() {
-            return Err(self.misbehaved("set_integer: value references and values differ in number"));
+            return Err(
+                self.misbehaved("set_integer: value references and values differ in number")
+            );
         }
         // SAFETY: both slices hold `len` elements.
-        let code = unsafe { (self.functions.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        let code = unsafe {
+            (self.functions.set_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_ptr())
+        };
         self.check("fmi2SetInteger", code)
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<Status, ImportError> {
         if vrs.len() != values.len() {
-            return Err(self.misbehaved("get_integer: value references and values differ in number"));
+            return Err(
+                self.misbehaved("get_integer: value references and values differ in number")
+            );
         }
         // SAFETY: both slices hold `len` elements.
-        let code = unsafe { (self.functions.get_integer)(self.component, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        let code = unsafe {
+            (self.functions.get_integer)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_mut_ptr(),
+            )
+        };
         self.check("fmi2GetInteger", code)
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<Status, ImportError> {
         if vrs.len() != values.len() {
-            return Err(self.misbehaved("set_boolean: value references and values differ in number"));
+            return Err(
+                self.misbehaved("set_boolean: value references and values differ in number")
+            );
         }
         let ints: Vec<Fmi2Boolean> = values.iter().map(|b| i32::from(*b)).collect();
         // SAFETY: both slices hold `len` elements.
-        let code = unsafe { (self.functions.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_ptr()) };
+        let code = unsafe {
+            (self.functions.set_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_ptr())
+        };
         self.check("fmi2SetBoolean", code)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<Status, ImportError> {
         if vrs.len() != values.len() {
-            return Err(self.misbehaved("get_boolean: value references and values differ in number"));
+            return Err(
+                self.misbehaved("get_boolean: value references and values differ in number")
+            );
         }
         let mut ints = vec![0; vrs.len()];
         // SAFETY: both slices hold `len` elements.
-        let code = unsafe { (self.functions.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr()) };
+        let code = unsafe {
+            (self.functions.get_boolean)(self.component, vrs.as_ptr(), vrs.len(), ints.as_mut_ptr())
+        };
         let status = self.check("fmi2GetBoolean", code)?;
         for (v, i) in values.iter_mut().zip(ints) {
             *v = i != FMI2_FALSE;
@@ -303,13 +357,24 @@ impl Slave {
         self.check("fmi2DoStep", code)
     }
 
-    pub fn set_real_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Result<Status, ImportError> {
+    pub fn set_real_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<Status, ImportError> {
         if vrs.len() != values.len() || vrs.len() != orders.len() {
             return Err(self.misbehaved("set_real_input_derivatives: arrays differ in length"));
         }
         // SAFETY: the three slices hold `len` elements.
         let code = unsafe {
-            (self.functions.set_real_input_derivatives)(self.component, vrs.as_ptr(), vrs.len(), orders.as_ptr(), values.as_ptr())
+            (self.functions.set_real_input_derivatives)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_ptr(),
+            )
         };
         self.check("fmi2SetRealInputDerivatives", code)
     }
@@ -317,7 +382,9 @@ impl Slave {
     pub fn last_successful_time(&mut self) -> Result<f64, ImportError> {
         let mut t = f64::NAN;
         // SAFETY: `t` is writable.
-        let code = unsafe { (self.functions.get_real_status)(self.component, FMI2_LAST_SUCCESSFUL_TIME, &mut t) };
+        let code = unsafe {
+            (self.functions.get_real_status)(self.component, FMI2_LAST_SUCCESSFUL_TIME, &mut t)
+        };
         self.check("fmi2GetRealStatus", code).map(|_| t)
     }
 
@@ -345,11 +412,20 @@ impl Slave {
     pub fn serialize_state(&mut self, state: &FmuState) -> Result<Vec<u8>, ImportError> {
         let mut size = 0usize;
         // SAFETY: `size` is writable.
-        let code = unsafe { (self.functions.serialized_fmu_state_size)(self.component, state.0, &mut size) };
+        let code = unsafe {
+            (self.functions.serialized_fmu_state_size)(self.component, state.0, &mut size)
+        };
         self.check("fmi2SerializedFMUstateSize", code)?;
         let mut bytes = vec![0u8; size];
         // SAFETY: `bytes` holds `size` writable bytes.
-        let code = unsafe { (self.functions.serialize_fmu_state)(self.component, state.0, bytes.as_mut_ptr() as *mut Fmi2Byte, size) };
+        let code = unsafe {
+            (self.functions.serialize_fmu_state)(
+                self.component,
+                state.0,
+                bytes.as_mut_ptr() as *mut Fmi2Byte,
+                size,
+            )
+        };
         self.check("fmi2SerializeFMUstate", code)?;
         Ok(bytes)
     }
@@ -358,7 +434,12 @@ impl Slave {
         let mut state: Fmi2FmuState = std::ptr::null_mut();
         // SAFETY: `bytes` holds `len` readable bytes; `state` is writable.
         let code = unsafe {
-            (self.functions.deserialize_fmu_state)(self.component, bytes.as_ptr() as *const Fmi2Byte, bytes.len(), &mut state)
+            (self.functions.deserialize_fmu_state)(
+                self.component,
+                bytes.as_ptr() as *const Fmi2Byte,
+                bytes.len(),
+                &mut state,
+            )
         };
         self.check("fmi2DeSerializeFMUstate", code)?;
         Ok(FmuState(state))

@@ -22,16 +22,21 @@ pub fn vr(fmu: &Fmu, name: &str) -> u32 {
 
 /// An instance in StepComplete, with boolean/real parameters set before initialisation.
 pub fn initialized(fmu: &Fmu, name: &str, reals: &[(&str, f64)], bools: &[(&str, bool)]) -> Slave {
-    let mut s = fmu.instantiate(name, false).unwrap_or_else(|e| panic!("{e}"));
+    let mut s = fmu
+        .instantiate(name, false)
+        .unwrap_or_else(|e| panic!("{e}"));
     s.setup_experiment(None, 0.0, None).unwrap();
     for (n, v) in reals {
-        s.set_real(&[vr(fmu, n)], &[*v]).unwrap_or_else(|e| panic!("{e}"));
+        s.set_real(&[vr(fmu, n)], &[*v])
+            .unwrap_or_else(|e| panic!("{e}"));
     }
     for (n, v) in bools {
-        s.set_boolean(&[vr(fmu, n)], &[*v]).unwrap_or_else(|e| panic!("{e}"));
+        s.set_boolean(&[vr(fmu, n)], &[*v])
+            .unwrap_or_else(|e| panic!("{e}"));
     }
     s.enter_initialization_mode().unwrap();
-    s.exit_initialization_mode().unwrap_or_else(|e| panic!("{e}"));
+    s.exit_initialization_mode()
+        .unwrap_or_else(|e| panic!("{e}"));
     s
 }
 
@@ -46,7 +51,15 @@ pub fn paper_bump(t: f64) -> f64 {
 
 /// Runs `steps` communication steps of size `h`, setting the road from `road(t)`, and returns
 /// the named outputs after every step.
-pub fn run(fmu: &Fmu, s: &mut Slave, t0: f64, h: f64, steps: usize, road: impl Fn(f64) -> f64, outputs: &[&str]) -> Vec<Vec<f64>> {
+pub fn run(
+    fmu: &Fmu,
+    s: &mut Slave,
+    t0: f64,
+    h: f64,
+    steps: usize,
+    road: impl Fn(f64) -> f64,
+    outputs: &[&str],
+) -> Vec<Vec<f64>> {
     let road_vr = vr(fmu, "road.elevation");
     let out_vrs: Vec<u32> = outputs.iter().map(|n| vr(fmu, n)).collect();
     let mut rows = Vec::with_capacity(steps);

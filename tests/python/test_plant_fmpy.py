@@ -333,13 +333,15 @@ def held_road(r):
     return np.concatenate([[r[0]], r[:-1]])
 
 
-def test_accuracy_passive_paper_bump(fmu_env):
-    t, r, u = rp.passive_paper_bump_inputs(10.0, 1e-3)
+@pytest.mark.parametrize("step", [1e-3, 1e-2], ids=["h=1ms", "h=10ms"])
+def test_accuracy_passive_paper_bump(fmu_env, step):
+    t, r, u = rp.passive_paper_bump_inputs(10.0, step)
     params = {"actuator_enabled": False}
     p = rp.PlantParams(**params)
-    out = timed("FMU passive paper-bump 10 s / 1 ms", run_fmu, fmu_env, t, r, u, params)
-    ref = timed("reference passive paper-bump 10 s / 1 ms", rp.simulate, t, r, u, p)
-    c = accuracy_figures("passive paper-bump", out, ref)
+    out = timed(f"FMU passive paper-bump 10 s / {step * 1e3:g} ms", run_fmu, fmu_env, t, r, u,
+                params)
+    ref = timed(f"reference passive paper-bump 10 s / {step * 1e3:g} ms", rp.simulate, t, r, u, p)
+    c = accuracy_figures(f"passive paper-bump, h = {step * 1e3:g} ms", out, ref)
     for n in OUTPUTS:
         assert np.all(np.isfinite(out[n])), n
     check_consistency(out, p, held_road(r))
@@ -347,6 +349,24 @@ def test_accuracy_passive_paper_bump(fmu_env):
     assert np.max(np.abs(out["valve.position"])) == 0.0
     assert c["max_abs_body_position_error"] <= 1e-5
     assert c["rms_acc_rel_diff"] <= 5e-3
+
+
+def test_integrator_tolerance_parameter(fmu_env):
+    """integrator_tolerance must act: at 1e-8 the passive paper-bump error against the
+    reference must be far below the default-tolerance error bound (and below the default's)."""
+    t, r, u = rp.passive_paper_bump_inputs(10.0, 1e-3)
+    params = {"actuator_enabled": False}
+    p = rp.PlantParams(**params)
+    ref = rp.simulate(t, r, u, p)
+    out_d = run_fmu(fmu_env, t, r, u, params)
+    out_t = timed("FMU passive paper-bump, integrator_tolerance = 1e-8", run_fmu, fmu_env, t, r,
+                  u, params, integrator_tolerance=1e-8)
+    e_d = rp.compare(out_d, ref)["max_abs_body_position_error"]
+    e_t = rp.compare(out_t, ref)["max_abs_body_position_error"]
+    report(f"integrator_tolerance: max|body.position error| default {e_d:.3g} m, "
+           f"1e-8: {e_t:.3g} m")
+    assert e_t <= 1e-7
+    assert e_t < e_d
 
 
 def test_accuracy_active_open_loop(fmu_env):
@@ -390,14 +410,22 @@ def test_accuracy_spool_hard_stop(fmu_env):
 # --------------------------------------------------------------------------------------------
 # FMU: physics with analytic / independent expectations
 # --------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("actuator", [True, False], ids=["active", "passive"])
-def test_rest_stays_at_rest(fmu_env, actuator):
+REST_CASES = {
+    "active": {"actuator_enabled": True},
+    "passive": {"actuator_enabled": False},
+    # the passive linear quarter car (no sqrt damper) must be able to sit still as well
+    "passive_no_sqrt_damper": {"actuator_enabled": False, "damper_sqrt_coefficient": 0.0},
+}
+
+
+@pytest.mark.parametrize("case", list(REST_CASES))
+def test_rest_stays_at_rest(fmu_env, case):
+    """Flat road, zero current, zero initial state: every output stays 0 for 10 s."""
     t = rp.time_grid(10.0, 1e-3)
     z = np.zeros(len(t))
-    out = timed(f"FMU at rest ({'active' if actuator else 'passive'}) 10 s", run_fmu,
-                fmu_env, t, z, z, {"actuator_enabled": actuator})
+    out = timed(f"FMU at rest ({case}) 10 s", run_fmu, fmu_env, t, z, z, REST_CASES[case])
     worst = max(float(np.max(np.abs(out[n]))) for n in OUTPUTS)
-    report(f"at rest, actuator {'on' if actuator else 'off'}: max |output| = {worst:.3g}")
+    report(f"at rest ({case}): max |output| = {worst:.3g}")
     assert worst <= 1e-12
 
 

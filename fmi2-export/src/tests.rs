@@ -1,0 +1,276 @@
+//! The states that our FMUs reach only through faults (StepFailed, Error), provoked with a
+//! small model that fails or panics on request.
+
+use crate::instance::{Instance, LogSink, Status, Value};
+use crate::state_machine::FmiState;
+use crate::*;
+use serde::{Deserialize, Serialize};
+use std::sync::{Arc, Mutex};
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+struct Vars {
+    input: f64,
+    output: f64,
+    /// 0: integrate, 1: fail the step, 2: panic in the step.
+    mode: i32,
+}
+
+impl VariableStore for Vars {
+    fn get_real(&self, vr: u32) -> Option<f64> {
+        match vr {
+            0 => Some(self.input),
+            1 => Some(self.output),
+            _ => None,
+        }
+    }
+    fn set_real(&mut self, vr: u32, value: f64) -> bool {
+        match vr {
+            0 => {
+                self.input = value;
+                true
+            }
+            _ => false,
+        }
+    }
+    fn get_integer(&self, vr: u32) -> Option<i32> {
+        (vr == 2).then_some(self.mode)
+    }
+    fn set_integer(&mut self, vr: u32, value: i32) -> bool {
+        if vr == 2 {
+            self.mode = value;
+        }
+        vr == 2
+    }
+    fn get_boolean(&self, _: u32) -> Option<bool> {
+        None
+    }
+    fn set_boolean(&mut self, _: u32, _: bool) -> bool {
+        false
+    }
+    fn get_string(&self, _: u32) -> Option<&str> {
+        None
+    }
+    fn set_string(&mut self, _: u32, _: &str) -> bool {
+        false
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Integrator {
+    x: f64,
+}
+
+static VARS: &[VariableInfo] = &[
+    VariableInfo {
+        name: "u",
+        value_reference: 0,
+        kind: ValueKind::Real,
+        causality: Causality::Input,
+        variability: Variability::Continuous,
+        initial: None,
+        min: None,
+        max: None,
+    },
+    VariableInfo {
+        name: "y",
+        value_reference: 1,
+        kind: ValueKind::Real,
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Calculated),
+        min: None,
+        max: None,
+    },
+    VariableInfo {
+        name: "mode",
+        value_reference: 2,
+        kind: ValueKind::Integer,
+        causality: Causality::Parameter,
+        variability: Variability::Tunable,
+        initial: Some(Initial::Exact),
+        min: Some(0.0),
+        max: Some(2.0),
+    },
+];
+
+impl Model for Integrator {
+    type Variables = Vars;
+    const MODEL_IDENTIFIER: &'static str = "Integrator";
+    const GUID: &'static str = "{test}";
+    const VARIABLES: &'static [VariableInfo] = VARS;
+    const LOG_CATEGORIES: &'static [&'static str] = &[
+        "logEvents",
+        "logStatusWarning",
+        "logStatusDiscard",
+        "logStatusError",
+        "logStatusFatal",
+        "logCalls",
+    ];
+    const CAN_INTERPOLATE_INPUTS: bool = true;
+
+    fn new() -> Self {
+        Integrator { x: 0.0 }
+    }
+    fn initialize(
+        &mut self,
+        vars: &mut Vars,
+        _: &Experiment,
+        _: &mut ModelLog,
+    ) -> Result<(), String> {
+        self.x = 0.0;
+        self.update_outputs(vars);
+        Ok(())
+    }
+    fn update_outputs(&self, vars: &mut Vars) {
+        vars.output = self.x;
+    }
+    fn do_step(
+        &mut self,
+        vars: &mut Vars,
+        step: &Step,
+        _: &mut ModelLog,
+    ) -> Result<(), StepFailure> {
+        // x' = u(t) with u(t) = u + u' (t - t0): exact for a linear input.
+        let slope = step.input_derivatives.get(0);
+        self.x += vars.input * step.size + 0.5 * slope * step.size * step.size;
+        match vars.mode {
+            1 => Err(StepFailure {
+                message: "asked to fail".into(),
+            }),
+            2 => panic!("asked to panic"),
+            _ => {
+                self.update_outputs(vars);
+                Ok(())
+            }
+        }
+    }
+}
+
+#[derive(Clone, Default)]
+struct Collect(Arc<Mutex<Vec<(Status, String, String)>>>);
+
+impl LogSink for Collect {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        self.0
+            .lock()
+            .unwrap()
+            .push((status, category.into(), message.into()));
+    }
+}
+
+fn stepping() -> (Instance<Integrator>, Collect) {
+    let log = Collect::default();
+    let mut i = Instance::<Integrator>::new("t", "{test}", false, Box::new(log.clone())).unwrap();
+    i.setup_experiment(Experiment::default()).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.exit_initialization_mode().unwrap();
+    (i, log)
+}
+
+fn output(i: &Instance<Integrator>) -> f64 {
+    i.get(ValueKind::Real, &[1], |v, r| v.get_real(r)).unwrap()[0]
+}
+
+#[test]
+fn a_failed_step_is_discarded_keeps_the_state_and_allows_what_the_standard_allows() {
+    let (mut i, log) = stepping();
+    i.set(ValueKind::Real, &[0], &[Value::Real(2.0)]).unwrap();
+    i.do_step(0.0, 0.5).unwrap();
+    assert_eq!(output(&i), 1.0);
+    i.set(ValueKind::Integer, &[2], &[Value::Integer(1)])
+        .unwrap();
+    let refusal = i.do_step(0.5, 0.5).unwrap_err();
+    assert_eq!(refusal.status, Status::Discard);
+    assert_eq!(i.state(), FmiState::StepFailed);
+    assert_eq!(i.last_successful_time().unwrap(), 0.5);
+    assert_eq!(
+        output(&i),
+        1.0,
+        "the failed step must not leave partial results"
+    );
+    let again = i.do_step(0.5, 0.5).unwrap_err();
+    assert!(
+        again.message.contains("not allowed in state StepFailed"),
+        "{}",
+        again.message
+    );
+    assert!(
+        log.0.lock().unwrap().is_empty(),
+        "refusals are logged by the C entry, not here"
+    );
+    // Restoring an earlier state is allowed and continues the run.
+    let (mut j, _) = stepping();
+    let h = j.get_fmu_state(None).unwrap();
+    j.set(ValueKind::Integer, &[2], &[Value::Integer(1)])
+        .unwrap();
+    assert!(j.do_step(0.0, 1.0).is_err());
+    j.set_fmu_state(h).unwrap();
+    assert_eq!(j.state(), FmiState::StepComplete);
+    j.do_step(0.0, 1.0).unwrap();
+    assert!(i.terminate().is_ok(), "Terminate is allowed in StepFailed");
+}
+
+#[test]
+fn a_panic_in_the_model_becomes_the_error_state_without_losing_the_state() {
+    let (mut i, log) = stepping();
+    i.set(ValueKind::Real, &[0], &[Value::Real(1.0)]).unwrap();
+    i.do_step(0.0, 1.0).unwrap();
+    i.set(ValueKind::Integer, &[2], &[Value::Integer(2)])
+        .unwrap();
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| i.do_step(1.0, 1.0)));
+    assert!(
+        result.is_err(),
+        "the instance itself does not catch; the C entry does"
+    );
+    // What the C entry does on a panic:
+    i.fail("internal fault");
+    assert_eq!(i.state(), FmiState::Error);
+    assert_eq!(i.time(), 1.0, "the step that panicked left no trace");
+    assert_eq!(
+        output(&i),
+        1.0,
+        "values are still readable in the Error state"
+    );
+    assert!(i.do_step(1.0, 1.0).is_err());
+    assert!(i.set(ValueKind::Real, &[0], &[Value::Real(0.0)]).is_err());
+    assert!(
+        i.get_fmu_state(None).is_ok(),
+        "FMU states are allowed in Error"
+    );
+    i.reset().unwrap();
+    assert_eq!(i.state(), FmiState::Instantiated);
+    assert!(log
+        .0
+        .lock()
+        .unwrap()
+        .iter()
+        .any(|(s, _, _)| *s == Status::Error));
+}
+
+#[test]
+fn linear_input_derivatives_are_used_for_one_step() {
+    let (mut i, _) = stepping();
+    i.set(ValueKind::Real, &[0], &[Value::Real(1.0)]).unwrap();
+    i.set_real_input_derivatives(&[0], &[1], &[2.0]).unwrap();
+    i.do_step(0.0, 1.0).unwrap();
+    // integral of 1 + 2 t over [0, 1] = 2
+    assert_eq!(output(&i), 2.0);
+    i.do_step(1.0, 1.0).unwrap();
+    assert_eq!(
+        output(&i),
+        3.0,
+        "the derivative applies to the step it was set for"
+    );
+}
+
+#[test]
+fn debug_logging_follows_the_categories() {
+    let (mut i, log) = stepping();
+    i.set_debug_logging(true, &["logCalls"]).unwrap();
+    i.log_call(|| "call".into());
+    i.log(Status::Ok, "logEvents", "event");
+    i.log(Status::Error, "logStatusError", "always");
+    let got: Vec<String> = log.0.lock().unwrap().iter().map(|e| e.2.clone()).collect();
+    assert_eq!(got, vec!["call", "always"]);
+    assert!(i.set_debug_logging(true, &["nope"]).is_err());
+}
