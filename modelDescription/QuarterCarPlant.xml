@@ -121,7 +121,7 @@
     <!-- 31 --><ScalarVariable name="hydraulic_scale" valueReference="118" causality="parameter" variability="tunable" description="theta: true hydraulic scale of the pressure dynamics, unknown to the controller (nominal 1); tunable to study adaptation">
       <Real start="1" min="0.01" max="100"/></ScalarVariable>
     <!-- 32 --><ScalarVariable name="integrator_tolerance" valueReference="119" causality="parameter" variability="fixed" description="Relative tolerance of the internal error-controlled integrator (absolute tolerances scale with it); a tolerance given in fmi2SetupExperiment overrides it">
-      <Real start="1e-6" min="1e-12" max="1e-2"/></ScalarVariable>
+      <Real start="1e-6" min="1e-10" max="1e-2"/></ScalarVariable>
     <!-- 33 --><ScalarVariable name="initial_body_position" valueReference="120" causality="parameter" variability="fixed" description="x1 at the start time">
       <Real unit="m" start="0"/></ScalarVariable>
     <!-- 34 --><ScalarVariable name="initial_wheel_position" valueReference="121" causality="parameter" variability="fixed" description="x2 at the start time">
