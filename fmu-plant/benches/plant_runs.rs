@@ -45,14 +45,25 @@ fn simulate(active: bool, tolerance: f64) -> Run {
         } else {
             vars.inputs.road_elevation = paper_bump(t);
         }
-        let step = Step { time: t, size: h, input_derivatives: &derivatives };
-        model.do_step(&mut vars, &step, &mut log).expect("the run completes");
+        let step = Step {
+            time: t,
+            size: h,
+            input_derivatives: &derivatives,
+        };
+        model
+            .do_step(&mut vars, &step, &mut log)
+            .expect("the run completes");
         body_position.push(vars.outputs.body_position);
         body_acceleration.push(vars.outputs.body_acceleration);
     }
     let seconds = start.elapsed().as_secs_f64();
     let stats = model.statistics();
-    Run { body_position, body_acceleration, seconds, steps: stats.accepted + stats.rejected }
+    Run {
+        body_position,
+        body_acceleration,
+        seconds,
+        steps: stats.accepted + stats.rejected,
+    }
 }
 
 fn rms(v: &[f64]) -> f64 {
@@ -74,13 +85,18 @@ fn main() {
                 .zip(&reference.body_position)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
-            let acc_error = (rms(&run.body_acceleration) / rms(&reference.body_acceleration) - 1.0).abs();
+            let acc_error =
+                (rms(&run.body_acceleration) / rms(&reference.body_acceleration) - 1.0).abs();
             println!(
                 "| {name} | {tolerance:e} | {:.1} | {} | {max_error:.2e} | {acc_error:.2e} |",
                 best * 1e3,
                 run.steps
             );
         }
-        println!("| {name} | 1e-10 (reference) | {:.1} | {} | - | - |", reference.seconds * 1e3, reference.steps);
+        println!(
+            "| {name} | 1e-10 (reference) | {:.1} | {} | - | - |",
+            reference.seconds * 1e3,
+            reference.steps
+        );
     }
 }
