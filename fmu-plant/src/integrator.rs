@@ -1,6 +1,6 @@
-//! An error-controlled, L-stable implicit integrator for the quarter car: the two-stage,
-//! stiffly accurate SDIRK of order 2 (Alexander 1977, gamma = 1 - 1/sqrt 2) with an embedded
-//! first-order estimate filtered through the iteration matrix, and step-size control.
+//! An error-controlled, L-stable implicit integrator for the quarter car: the three-stage,
+//! stiffly accurate SDIRK of order 3 of Alexander (1977), with an embedded second-order
+//! solution whose difference is filtered through the iteration matrix, and step-size control.
 //!
 //! Why implicit and why by hand: the square-root damper C_n sqrt(|dv|) sgn(dv) makes the
 //! system locally stiff without bound as dv -> 0 (its slope is C_n / (2 sqrt|dv|)), and the
@@ -14,7 +14,17 @@
 use crate::plant::{Jacobian, State, BODY_VELOCITY, WHEEL_VELOCITY};
 use nalgebra::linalg::LU;
 
-const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+/// The root of x^3 - 3x^2 + 3x/2 - 1/6 in (1/6, 1/2): the method is L-stable and order 3.
+const GAMMA: f64 = 0.435_866_521_508_459;
+const C2: f64 = (1.0 + GAMMA) / 2.0;
+const A21: f64 = C2 - GAMMA;
+const B1: f64 = -(6.0 * GAMMA * GAMMA - 16.0 * GAMMA + 1.0) / 4.0;
+const B2: f64 = (6.0 * GAMMA * GAMMA - 20.0 * GAMMA + 5.0) / 4.0;
+/// Embedded weights (B1_HAT, B2_HAT, 0): order 2 from the first two stages.
+const B2_HAT: f64 = (1.0 - 2.0 * GAMMA) / (1.0 - GAMMA);
+const B1_HAT: f64 = 1.0 - B2_HAT;
+/// Local error of the embedded pair is O(h^3).
+const ERROR_EXPONENT: f64 = -1.0 / 3.0;
 const MAX_NEWTON_ITERATIONS: usize = 10;
 const NEWTON_CONVERGED: f64 = 1e-3;
 const SAFETY: f64 = 0.9;
@@ -47,7 +57,7 @@ pub struct Statistics {
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Sdirk2 {
+pub struct Sdirk3 {
     /// The step size to try next; carried across communication steps.
     pub next_step: f64,
     pub statistics: Statistics,
@@ -71,9 +81,9 @@ fn weighted_rms(v: &State, scale: &State) -> f64 {
     (v.component_div(scale).norm_squared() / 5.0).sqrt()
 }
 
-impl Sdirk2 {
+impl Sdirk3 {
     pub fn new(first_step: f64) -> Self {
-        Sdirk2 {
+        Sdirk3 {
             next_step: first_step,
             statistics: Statistics::default(),
         }
@@ -117,8 +127,8 @@ impl Sdirk2 {
                     self.statistics.accepted += 1;
                     t = if last { t1 } else { t + h };
                     x = x_new;
-                    let factor =
-                        (SAFETY * error.max(1e-10).powf(-0.5)).clamp(MAX_SHRINK, MAX_GROWTH);
+                    let factor = (SAFETY * error.max(1e-10).powf(ERROR_EXPONENT))
+                        .clamp(MAX_SHRINK, MAX_GROWTH);
                     // The last step of a communication interval is often cut short; its
                     // suggestion would shrink the next interval's first step needlessly.
                     if !last {
@@ -130,7 +140,8 @@ impl Sdirk2 {
                 }
                 Some((_, error)) => {
                     self.statistics.rejected += 1;
-                    h *= (SAFETY * error.powf(-0.5)).clamp(MAX_SHRINK, 1.0 / MAX_GROWTH.sqrt());
+                    h *= (SAFETY * error.powf(ERROR_EXPONENT))
+                        .clamp(MAX_SHRINK, 1.0 / MAX_GROWTH.sqrt());
                 }
                 None => {
                     self.statistics.newton_failures += 1;
@@ -158,20 +169,23 @@ impl Sdirk2 {
 
         let stage1 = self.solve_stage(system, t + GAMMA * h, x, x, hg, &scale)?;
         let k1 = (stage1 - x) / hg;
-        let base2 = x + k1 * (h * (1.0 - GAMMA));
-        let stage2 = self.solve_stage(system, t + h, &base2, &stage1, hg, &scale)?;
+        let base2 = x + k1 * (h * A21);
+        let stage2 = self.solve_stage(system, t + C2 * h, &base2, &stage1, hg, &scale)?;
         let k2 = (stage2 - base2) / hg;
+        let base3 = x + k1 * (h * B1) + k2 * (h * B2);
+        let stage3 = self.solve_stage(system, t + h, &base3, &stage2, hg, &scale)?;
+        let k3 = (stage3 - base3) / hg;
 
-        // Embedded first-order solution x + h k1; the difference is filtered by
-        // (I - h gamma J)^-1 so that stiff, decayed components do not dominate it.
-        let raw_error = (k2 - k1) * hg;
-        let iteration = Jacobian::identity() - self.full_jacobian(system, t + h, &stage2) * hg;
+        // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
+        // so that stiff, decayed components do not dominate it.
+        let raw_error = (k1 * (B1 - B1_HAT) + k2 * (B2 - B2_HAT) + k3 * GAMMA) * h;
+        let iteration = Jacobian::identity() - self.full_jacobian(system, t + h, &stage3) * hg;
         let filtered = LU::new(iteration)
             .solve(&raw_error)
             .filter(|e| e.iter().all(|v| v.is_finite()))
             .unwrap_or(raw_error);
-        let scale = tol.absolute + x.abs().sup(&stage2.abs()) * tol.relative;
-        Some((stage2, weighted_rms(&filtered, &scale)))
+        let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
+        Some((stage3, weighted_rms(&filtered, &scale)))
     }
 
     /// The Jacobian with the damper's slope, bounded for the error filter only.

@@ -13,7 +13,7 @@ mod generated {
 pub use generated::*;
 
 use fmi2_export::{Experiment, Model, ModelLog, Step, StepFailure};
-use integrator::{Sdirk2, SqrtDampedSystem, Tolerances};
+use integrator::{Sdirk3, SqrtDampedSystem, Tolerances};
 use plant::{Drive, Jacobian, Physics, State, PRESSURE};
 use serde::{Deserialize, Serialize};
 
@@ -25,7 +25,7 @@ const NOMINAL: [f64; 5] = [0.01, 0.01, 0.1, 0.1, 1.0e6];
 pub struct QuarterCar {
     state: State,
     spool: f64,
-    integrator: Sdirk2,
+    integrator: Sdirk3,
     tolerances: Tolerances,
     in_bump_stop: bool,
     spool_at_stop: bool,
@@ -130,7 +130,7 @@ impl Model for QuarterCar {
         QuarterCar {
             state: State::zeros(),
             spool: 0.0,
-            integrator: Sdirk2::new(1e-4),
+            integrator: Sdirk3::new(1e-4),
             tolerances: Tolerances {
                 relative: 1e-6,
                 absolute: State::from(NOMINAL) * 1e-6,
@@ -172,9 +172,9 @@ impl Model for QuarterCar {
             relative,
             absolute: State::from(NOMINAL) * relative,
         };
-        self.integrator = Sdirk2::new(1e-4);
+        self.integrator = Sdirk3::new(1e-4);
         log.event(format!(
-            "integrator: SDIRK2 with error control, relative tolerance {relative:e}{}",
+            "integrator: SDIRK3 (L-stable, order 3) with error control, relative tolerance {relative:e}{}",
             if experiment.tolerance.is_some() {
                 " (from fmi2SetupExperiment)"
             } else {
