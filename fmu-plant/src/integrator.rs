@@ -201,7 +201,9 @@ impl Sdirk3 {
         j
     }
 
-    /// Solves Y = base + h gamma f(t, Y) by Newton's method in the variables w.
+    /// Solves Y = base + h gamma f(t, Y) by Newton's method in the variables w. Where that
+    /// iteration is singular (a vanishing damper coefficient at dv = 0 leaves z without
+    /// influence), it is solved in the plain state variables instead.
     fn solve_stage<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
@@ -211,25 +213,45 @@ impl Sdirk3 {
         hg: f64,
         scale: &State,
     ) -> Option<State> {
+        self.newton(system, t, base, guess, hg, scale, true)
+            .or_else(|| self.newton(system, t, base, guess, hg, scale, false))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn newton<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        t: f64,
+        base: &State,
+        guess: &State,
+        hg: f64,
+        scale: &State,
+        in_z: bool,
+    ) -> Option<State> {
         let direction = system.sqrt_direction();
-        let mut w = to_newton(guess);
-        let mut y = from_newton(&w);
+        let forward = |w: &State| if in_z { from_newton(w) } else { *w };
+        let mut w = if in_z { to_newton(guess) } else { *guess };
+        let mut y = forward(&w);
         let residual = |y: &State, s: &mut Self| {
             s.statistics.rhs_evaluations += 1;
             y - base - system.rhs(t, y) * hg
         };
         let mut r = residual(&y, self);
         for _ in 0..MAX_NEWTON_ITERATIONS {
-            // dY/dw: identity except x4 = x3 + z |z|.
-            let z = w[WHEEL_VELOCITY];
-            let mut dy_dw = Jacobian::identity();
-            dy_dw[(WHEEL_VELOCITY, BODY_VELOCITY)] = 1.0;
-            dy_dw[(WHEEL_VELOCITY, WHEEL_VELOCITY)] = 2.0 * z.abs();
-            let mut df_dw = system.jacobian_smooth(t, &y) * dy_dw;
-            for row in 0..5 {
-                df_dw[(row, WHEEL_VELOCITY)] += direction[row];
-            }
-            let newton_matrix = dy_dw - df_dw * hg;
+            let newton_matrix = if in_z {
+                // dY/dw: identity except x4 = x3 + z |z|.
+                let z = w[WHEEL_VELOCITY];
+                let mut dy_dw = Jacobian::identity();
+                dy_dw[(WHEEL_VELOCITY, BODY_VELOCITY)] = 1.0;
+                dy_dw[(WHEEL_VELOCITY, WHEEL_VELOCITY)] = 2.0 * z.abs();
+                let mut df_dw = system.jacobian_smooth(t, &y) * dy_dw;
+                for row in 0..5 {
+                    df_dw[(row, WHEEL_VELOCITY)] += direction[row];
+                }
+                dy_dw - df_dw * hg
+            } else {
+                Jacobian::identity() - self.full_jacobian(system, t, &y) * hg
+            };
             let delta = LU::new(newton_matrix).solve(&(-r))?;
             if !delta.iter().all(|v| v.is_finite()) {
                 return None;
@@ -240,7 +262,7 @@ impl Sdirk3 {
             let (mut w_next, mut y_next, mut r_next);
             loop {
                 w_next = w + delta * step;
-                y_next = from_newton(&w_next);
+                y_next = forward(&w_next);
                 r_next = residual(&y_next, self);
                 if weighted_rms(&r_next, scale) <= norm_before || step < 1.0 / 16.0 {
                     break;

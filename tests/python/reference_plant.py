@@ -38,12 +38,28 @@ Numerical treatment
   floored at 1e-12 m/s there), which affects Newton convergence, not the solution.
   The pressure orifice law has the same sqrt behaviour near x5 = +-P_s and is treated alike.
 * Primary method: scipy.integrate.ode("lsoda") (ODEPACK, Fortran) with the analytic Jacobian,
-  rtol 1e-10 and tight absolute tolerances per state. Check method: scipy solve_ivp "Radau"
-  (pure Python implicit Runge-Kutta, order 5) with the analytic Jacobian.
+  rtol 1e-10, absolute tolerances 1e-13 m, 1e-11 m/s, 1e-4 Pa. The velocity atol matters: at
+  1e-13 m/s LSODA (and VODE) chatter around dv = 0 while the forces are tiny (start from rest,
+  pressure reversals), where dv is ~1e-14 m/s and the Jacobian of sqrt|dv| sends Newton from dv
+  to about -dv; at 1e-11 m/s that noise stays below the tolerance and the cost is normal.
+  Check method: scipy solve_ivp "Radau" (pure Python implicit Runge-Kutta, order 5) with the
+  analytic Jacobian; far too slow for the test suite (7 min for the passive 10 s run).
 
-Self-agreement measured (2 cores, numpy 2.4.6, scipy 1.17.1; see validate_reference() and the
-test `test_reference_self_agreement`), 1 ms communication step:
-    (filled in below the function validate_reference)
+Self-agreement measured (numpy 2.4.6, scipy 1.17.1, 1 ms communication step), against the FMU
+test bounds of 1e-5 m (body position), 0.5 % (RMS body acceleration), 0.5 % (pressure / peak):
+    passive paper-bump, 10 s:   LSODA 1e-10 vs Radau 1e-10: max|dx1| 8.5e-10 m, RMS acc 3.8e-8
+                                LSODA 1e-10 vs LSODA 1e-12: max|dx1| 6.5e-10 m (0-2.5 s), 1.3e-8
+    active open loop 5 sin(2 pi 1.5 t) mA, 10 s:
+                                LSODA 1e-10 vs Radau 1e-10: max|dx1| 1.1e-10 m, RMS acc 6.9e-8,
+                                                            pressure 2.0e-9 of peak
+                                LSODA 1e-10 vs LSODA 1e-12: 6.2e-11 m, 1.9e-8, 1.6e-9
+                                LSODA 1e-10 vs atol x0.1:   9.8e-11 m, 5.8e-8, 1.1e-9
+    saturating spool 15 sin(2 pi 1.5 t) mA, 3 s (closed-form spool vs integrated spool with
+    hard-stop events):          LSODA vs Radau: max|dx1| 8.0e-11 m, RMS acc 6.5e-8,
+                                pressure 1.4e-9 of peak, max|dx6| 1.7e-16 m
+  (test_reference_self_agreement re-checks short pieces of this on every run.)
+  Runtime of the primary method on 2 cores: passive 10 s / 1 ms ~1-2.5 s, active 10 s / 1 ms
+  ~7-15 s (one restart per step, since the current changes every step).
 """
 
 from __future__ import annotations
@@ -578,7 +594,8 @@ def compare(a: dict, b: dict):
 
 
 def validate_reference(stop_time=10.0, step=1e-3):
-    """Run the primary and check methods on the test scenarios and return their agreement."""
+    """Run the primary and check methods on the test scenarios and return their agreement
+    (slow: the pure-Python Radau check takes several minutes for 10 s)."""
     import time as _time
     res = {}
     for name, (t, r, u), p in (
