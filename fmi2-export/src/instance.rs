@@ -548,15 +548,25 @@ impl<M: Model> Instance<M> {
     pub fn get_fmu_state(&mut self, existing: Option<StateHandle>) -> CallResult<StateHandle> {
         self.require(Call::GetFmuState)?;
         let snapshot = Snapshot::of(&self.core);
+        self.place(existing, snapshot, "fmi2GetFMUstate")
+    }
+
+    /// Stores a snapshot in a new slot, or overwrites the master's existing one.
+    fn place(
+        &mut self,
+        existing: Option<StateHandle>,
+        snapshot: Snapshot<M>,
+        call: &str,
+    ) -> CallResult<StateHandle> {
         match existing {
             Some(h) => match self.states.get_mut(&h) {
                 Some(slot) => {
                     **slot = snapshot;
                     Ok(h)
                 }
-                None => Err(Refusal::error(
-                    "fmi2GetFMUstate: *FMUstate is neither NULL nor a state of this instance",
-                )),
+                None => Err(Refusal::error(format!(
+                    "{call}: *FMUstate is neither NULL nor a state of this instance"
+                ))),
             },
             None => Ok(self.store(snapshot)),
         }
@@ -610,18 +620,7 @@ impl<M: Model> Instance<M> {
         self.require(Call::DeSerializeFmuState)?;
         let snapshot = fmu_state::deserialize::<M>(bytes)
             .map_err(|e| Refusal::error(format!("fmi2DeSerializeFMUstate: {e}")))?;
-        match existing {
-            Some(h) => match self.states.get_mut(&h) {
-                Some(slot) => {
-                    **slot = snapshot;
-                    Ok(h)
-                }
-                None => Err(Refusal::error(
-                    "fmi2DeSerializeFMUstate: *FMUstate is neither NULL nor a state of this instance",
-                )),
-            },
-            None => Ok(self.store(snapshot)),
-        }
+        self.place(existing, snapshot, "fmi2DeSerializeFMUstate")
     }
 
     pub fn free_instance(&self) -> CallResult<()> {
