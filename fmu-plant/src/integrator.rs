@@ -213,8 +213,9 @@ impl Sdirk3 {
         hg: f64,
         scale: &State,
     ) -> Option<State> {
-        self.newton(system, t, base, guess, hg, scale, true)
-            .or_else(|| self.newton(system, t, base, guess, hg, scale, false))
+        [true, false]
+            .into_iter()
+            .find_map(|in_z| self.newton(system, t, base, guess, hg, scale, in_z))
     }
 
     #[allow(clippy::too_many_arguments)]
