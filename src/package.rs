@@ -12,11 +12,18 @@ pub struct FmuCrate {
     pub library: &'static str,
 }
 
-pub const FMUS: &[FmuCrate] = &[FmuCrate {
-    model_identifier: "QuarterCarPlant",
-    package: "fmu-plant",
-    library: "fmu_plant",
-}];
+pub const FMUS: &[FmuCrate] = &[
+    FmuCrate {
+        model_identifier: "QuarterCarPlant",
+        package: "fmu-plant",
+        library: "fmu_plant",
+    },
+    FmuCrate {
+        model_identifier: "FuzzySmcController",
+        package: "fmu-controller",
+        library: "fmu_controller",
+    },
+];
 
 pub fn workspace_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

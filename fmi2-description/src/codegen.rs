@@ -8,6 +8,21 @@
 
 use crate::{check, Causality, ModelDescription, ScalarVariable, ValueKind};
 
+/// The whole build script of an FMU crate: reads the modelDescription at `xml_path`
+/// (relative to the crate), checks it, and writes `$OUT_DIR/model_description.rs`.
+/// Panics (failing the build) with every problem found.
+pub fn build_script(xml_path: &str) {
+    let manifest_dir = std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
+    let xml_path = std::path::Path::new(&manifest_dir).join(xml_path);
+    println!("cargo:rerun-if-changed={}", xml_path.display());
+    let xml = std::fs::read_to_string(&xml_path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", xml_path.display()));
+    let code = generate(&xml).unwrap_or_else(|e| panic!("{}:\n{e}", xml_path.display()));
+    let out = std::path::Path::new(&std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"))
+        .join("model_description.rs");
+    std::fs::write(&out, code).unwrap_or_else(|e| panic!("cannot write {}: {e}", out.display()));
+}
+
 /// Parses, checks and generates; every problem becomes one line of the error.
 pub fn generate(xml: &str) -> Result<String, String> {
     let md = ModelDescription::parse(xml).map_err(|e| e.to_string())?;
@@ -109,7 +124,7 @@ pub fn generate(xml: &str) -> Result<String, String> {
     );
     for v in md.variables() {
         let kind = v.kind().ok_or("untyped variable")?;
-        let (min, max) = bounds(v);
+        let (min, max) = bounds(&md, v);
         wl(
             w,
             &format!(
@@ -146,7 +161,8 @@ fn opt_f64(v: Option<f64>) -> String {
     }
 }
 
-fn bounds(v: &ScalarVariable) -> (Option<f64>, Option<f64>) {
+/// The declared bounds; an enumeration without its own defaults to its type's item range.
+fn bounds(md: &ModelDescription, v: &ScalarVariable) -> (Option<f64>, Option<f64>) {
     if let Some(r) = &v.real {
         return (r.min, r.max);
     }
@@ -154,7 +170,17 @@ fn bounds(v: &ScalarVariable) -> (Option<f64>, Option<f64>) {
         return (i.min.map(f64::from), i.max.map(f64::from));
     }
     if let Some(e) = &v.enumeration {
-        return (e.min.map(f64::from), e.max.map(f64::from));
+        let items: Vec<i32> = md
+            .type_definitions
+            .iter()
+            .flat_map(|t| &t.simple_types)
+            .filter(|t| t.name == e.declared_type)
+            .filter_map(|t| t.enumeration.as_ref())
+            .flat_map(|t| t.items.iter().map(|i| i.value))
+            .collect();
+        let min = e.min.or_else(|| items.iter().copied().min());
+        let max = e.max.or_else(|| items.iter().copied().max());
+        return (min.map(f64::from), max.map(f64::from));
     }
     (None, None)
 }
