@@ -37,12 +37,12 @@ pub struct Nominal {
     pub x6_max: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Switching {
     /// sigma = sgn(s), as in the paper.
     Sign,
     /// sigma = sat(s / phi).
-    BoundaryLayer { phi: f64 },
+    BoundaryLayer,
 }
 
 /// The values the presets choose between (spec section 3, "Presets").
@@ -54,11 +54,15 @@ pub struct Design {
     /// W, an acceleration.
     pub reaching_gain: f64,
     pub switching: Switching,
+    /// phi, used by the boundary layer only.
+    pub boundary_layer: f64,
     pub cancel_sqrt_damper: bool,
-    /// k6 when the spool lag is compensated.
-    pub spool_lag_gain: Option<f64>,
-    /// u_max in mA when the current is limited.
-    pub current_limit: Option<f64>,
+    pub compensate_spool_lag: bool,
+    /// k6, used by the compensation only.
+    pub spool_lag_gain: f64,
+    pub limit_current: bool,
+    /// u_max in mA, used by the limit only.
+    pub current_limit: f64,
     pub freeze_on_saturation: bool,
     pub theta_min: f64,
     pub theta_max: f64,
@@ -70,10 +74,13 @@ impl Design {
         c2: -213.78,
         c3: 51.19,
         reaching_gain: 60.0,
-        switching: Switching::BoundaryLayer { phi: 0.5 },
+        switching: Switching::BoundaryLayer,
+        boundary_layer: 0.5,
         cancel_sqrt_damper: true,
-        spool_lag_gain: Some(400.0),
-        current_limit: Some(20.0),
+        compensate_spool_lag: true,
+        spool_lag_gain: 400.0,
+        limit_current: true,
+        current_limit: 20.0,
         freeze_on_saturation: true,
         theta_min: 0.3,
         theta_max: 3.0,
@@ -85,9 +92,13 @@ impl Design {
         c3: 8.0,
         reaching_gain: 1.0,
         switching: Switching::Sign,
+        // the paper's design does not use these three; they keep the tuned values
+        boundary_layer: 0.5,
         cancel_sqrt_damper: false,
-        spool_lag_gain: None,
-        current_limit: None,
+        compensate_spool_lag: false,
+        spool_lag_gain: 400.0,
+        limit_current: false,
+        current_limit: 20.0,
         freeze_on_saturation: false,
         theta_min: 0.1,
         theta_max: 10.0,
@@ -298,7 +309,7 @@ impl Controller {
     pub fn switching(&self, s: f64) -> f64 {
         match self.design.switching {
             Switching::Sign => sgn(s),
-            Switching::BoundaryLayer { phi } => (s / phi).clamp(-1.0, 1.0),
+            Switching::BoundaryLayer => (s / self.design.boundary_layer).clamp(-1.0, 1.0),
         }
     }
 
@@ -351,18 +362,19 @@ impl Controller {
             n.x6_max,
         );
 
-        let raw_current = match c.spool_lag_gain {
-            None => spool_command / n.valve_gain,
-            Some(k6) => {
-                // A spool reading beyond its stop is taken as at the stop.
-                let x6 = x.spool_position.clamp(-n.x6_max, n.x6_max);
-                (x6 + n.tau * k6 * (spool_command - x6)) / n.valve_gain
-            }
+        let raw_current = if c.compensate_spool_lag {
+            // A spool reading beyond its stop is taken as at the stop.
+            let x6 = x.spool_position.clamp(-n.x6_max, n.x6_max);
+            (x6 + n.tau * c.spool_lag_gain * (spool_command - x6)) / n.valve_gain
+        } else {
+            spool_command / n.valve_gain
         };
-        let (current, current_saturated) = match c.current_limit {
-            None => clip(raw_current, f64::INFINITY),
-            Some(limit) => clip(raw_current, limit),
+        let limit = if c.limit_current {
+            c.current_limit
+        } else {
+            f64::INFINITY
         };
+        let (current, current_saturated) = clip(raw_current, limit);
         Command {
             surface,
             switching,
@@ -423,5 +435,131 @@ impl Controller {
             filtered_command,
             estimate,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn nominal() -> Nominal {
+        Nominal {
+            m_s: 443.0,
+            m_u: 40.0,
+            k_l: 14671.0,
+            k_n: 1e5,
+            c_l: 100.0,
+            c_s: 220.0,
+            c_n: 41400.0,
+            k_t: 124660.0,
+            area: 3.35e-4,
+            alpha: 4.515e13,
+            beta: 1.0,
+            gamma: 1.545e9,
+            p_s: 10342500.0,
+            tau: 1.0 / 30.0,
+            valve_gain: 1e-3,
+            x6_max: 0.01,
+        }
+    }
+
+    fn controller(rho: f64) -> Controller {
+        let n = nominal();
+        Controller {
+            rules: RuleBase::new(&[-0.08, 0.0, 0.08], &[-0.08, 0.0, 0.08], &n).expect("rules"),
+            nominal: n,
+            design: Design {
+                freeze_on_saturation: false,
+                ..Design::TUNED
+            },
+            tracking: Tracking {
+                error_decay_rate: 150.0,
+                rho,
+                filter_bandwidth: 300.0,
+                pressure_command_ratio: 0.9,
+                pressure_override: None,
+            },
+        }
+    }
+
+    /// The closed-form step against many small explicit steps of the projected ODEs.
+    #[test]
+    fn advance_matches_fine_projected_integration() {
+        let (mut at_bound, mut interior) = (0, 0);
+        for (rho, x5, v0, theta0, h) in [
+            (1e11, 2e6, -1e6, 0.5, 1e-3),
+            (1e11, -3e6, 4e6, 2.9, 5e-3),
+            (1e12, -1e6, -4e6, 0.3, 1e-2),
+            (1e14, 5e5, 5e5, 0.31, 2e-2),
+            (1e14, 1e6, 3e6, 1.0, 1e-2),
+            (1e15, -2e6, 1e6, 1.5, 2e-2),
+            (1e14, 3e6, -1e6, 2.0, 1e-2),
+        ] {
+            let c = controller(rho);
+            let x = Measurement {
+                body_velocity: 0.01,
+                wheel_velocity: -0.005,
+                pressure: x5,
+                spool_position: 0.0002,
+                ..Measurement::default()
+            };
+            let start = Internal {
+                filtered_command: v0,
+                estimate: theta0,
+            };
+            let command = c.evaluate(&x, &start);
+            let exact = c.advance(&x, &start, &command, h);
+
+            let n = 200_000;
+            let dt = h / n as f64;
+            let (mut v, mut theta) = (v0, theta0);
+            for _ in 0..n {
+                let rate = (x5 - v) * command.measured_flow_term / c.tracking.rho;
+                theta = (theta + rate * dt).clamp(c.design.theta_min, c.design.theta_max);
+                v += c.tracking.filter_bandwidth * (command.pressure_command - v) * dt;
+            }
+            if theta == c.design.theta_min || theta == c.design.theta_max {
+                at_bound += 1;
+            } else if (theta - theta0).abs() > 1e-3 {
+                interior += 1;
+            }
+            assert!(
+                (exact.filtered_command - v).abs() < 1e-4 * v0.abs().max(1e6),
+                "{exact:?} vs {v}"
+            );
+            assert!(
+                (exact.estimate - theta).abs() < 1e-4,
+                "{exact:?} vs {theta}"
+            );
+        }
+        assert!(at_bound >= 2, "the projection must be exercised");
+        assert!(interior >= 2, "the free adaptation must be exercised");
+    }
+
+    #[test]
+    fn frozen_estimate_while_saturated() {
+        let mut c = controller(1e11);
+        c.design.freeze_on_saturation = true;
+        let x = Measurement {
+            body_position: 0.07,
+            body_velocity: 1.0,
+            pressure: 1e6,
+            ..Measurement::default()
+        };
+        let start = Internal {
+            filtered_command: 0.0,
+            estimate: 1.0,
+        };
+        let command = c.evaluate(&x, &start);
+        assert!(command.saturated());
+        assert_eq!(c.advance(&x, &start, &command, 1e-3).estimate, 1.0);
+    }
+
+    #[test]
+    fn rule_centres_must_increase() {
+        let n = nominal();
+        assert!(RuleBase::new(&[0.0, 0.0], &[0.0, 0.0], &n).is_err());
+        assert!(RuleBase::new(&[], &[], &n).is_err());
+        assert!(RuleBase::new(&[0.1, -0.1], &[0.0, 0.0], &n).is_err());
     }
 }

@@ -68,9 +68,7 @@ fn nominal(p: &Parameters) -> Nominal {
 fn custom_design(p: &Parameters) -> Result<Design, String> {
     let switching = match SwitchingLaw::from_value(p.custom_switching_law) {
         Some(SwitchingLaw::Sign) => Switching::Sign,
-        Some(SwitchingLaw::BoundaryLayer) => Switching::BoundaryLayer {
-            phi: p.custom_boundary_layer,
-        },
+        Some(SwitchingLaw::BoundaryLayer) => Switching::BoundaryLayer,
         None => {
             return Err(format!(
                 "custom.switching_law = {} is not a SwitchingLaw",
@@ -84,11 +82,12 @@ fn custom_design(p: &Parameters) -> Result<Design, String> {
         c3: p.custom_surface_c3,
         reaching_gain: p.custom_reaching_gain,
         switching,
+        boundary_layer: p.custom_boundary_layer,
         cancel_sqrt_damper: p.custom_cancel_sqrt_damper,
-        spool_lag_gain: p
-            .custom_compensate_spool_lag
-            .then_some(p.custom_spool_lag_gain),
-        current_limit: p.custom_limit_current.then_some(p.custom_current_limit),
+        compensate_spool_lag: p.custom_compensate_spool_lag,
+        spool_lag_gain: p.custom_spool_lag_gain,
+        limit_current: p.custom_limit_current,
+        current_limit: p.custom_current_limit,
         freeze_on_saturation: p.custom_freeze_on_saturation,
         theta_min: p.custom_estimate_min,
         theta_max: p.custom_estimate_max,
@@ -155,8 +154,8 @@ fn controller_from(p: &Parameters) -> Result<Controller, String> {
     ] {
         positive(name, value)?;
     }
-    if let Switching::BoundaryLayer { phi } = design.switching {
-        positive("design.boundary_layer", phi)?;
+    if design.switching == Switching::BoundaryLayer {
+        positive("design.boundary_layer", design.boundary_layer)?;
     }
     if design.theta_min > design.theta_max {
         return Err(format!(
@@ -209,25 +208,16 @@ fn publish_design(calculated: &mut CalculatedParameters, design: &Design, check:
     c.design_surface_c2 = design.c2;
     c.design_surface_c3 = design.c3;
     c.design_reaching_gain = design.reaching_gain;
-    match design.switching {
-        Switching::Sign => {
-            c.design_switching_law = SwitchingLaw::Sign as i32;
-            // phi is not used by sgn(s); publish the tuned width so the variable stays a number
-            c.design_boundary_layer = match Design::TUNED.switching {
-                Switching::BoundaryLayer { phi } => phi,
-                Switching::Sign => 0.0,
-            };
-        }
-        Switching::BoundaryLayer { phi } => {
-            c.design_switching_law = SwitchingLaw::BoundaryLayer as i32;
-            c.design_boundary_layer = phi;
-        }
-    }
+    c.design_switching_law = match design.switching {
+        Switching::Sign => SwitchingLaw::Sign,
+        Switching::BoundaryLayer => SwitchingLaw::BoundaryLayer,
+    } as i32;
+    c.design_boundary_layer = design.boundary_layer;
     c.design_cancel_sqrt_damper = design.cancel_sqrt_damper;
-    c.design_compensate_spool_lag = design.spool_lag_gain.is_some();
-    c.design_spool_lag_gain = design.spool_lag_gain.unwrap_or(0.0);
-    c.design_limit_current = design.current_limit.is_some();
-    c.design_current_limit = design.current_limit.unwrap_or(0.0);
+    c.design_compensate_spool_lag = design.compensate_spool_lag;
+    c.design_spool_lag_gain = design.spool_lag_gain;
+    c.design_limit_current = design.limit_current;
+    c.design_current_limit = design.current_limit;
     c.design_freeze_on_saturation = design.freeze_on_saturation;
     c.design_estimate_min = design.theta_min;
     c.design_estimate_max = design.theta_max;

@@ -175,7 +175,8 @@ PRESSURE_DROP_FLOOR = 1.0e3
 
 def sgn(x: float) -> float:
     """Sign with sgn(0) = 0."""
-    return float((x > 0.0) - (x < 0.0))
+    x = float(x)
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
 
 
 def sat(x: float) -> float:
@@ -540,8 +541,8 @@ class ReferenceController:
             if sol.status == 1:
                 for idx, te in enumerate(sol.t_events):
                     if len(te):
-                        return float(te[0]), list(sol.y_events[idx][0]), events[idx]
-            return h, list(sol.y[:, -1]), None
+                        return float(te[0]), [float(v) for v in sol.y_events[idx][0]], events[idx]
+            return h, [float(v) for v in sol.y[:, -1]], None
 
         t = 0.0
         v, th = self.v_cf, self.theta_hat
@@ -570,7 +571,13 @@ class ReferenceController:
                 th = hi if at_hi else lo
                 t, (v, _th), which = solve(rhs_pinned, t, [v, th], events)
             else:
-                events = events + [hi_event, lo_event]
+                # theta_hat is monotone inside a free segment (it ends where e crosses zero),
+                # so a bound it starts on (moving inward) cannot be reached again in it; leaving
+                # that bound's event out also keeps scipy from reporting a root at the start
+                if th < hi:
+                    events.append(hi_event)
+                if th > lo:
+                    events.append(lo_event)
                 t, (v, th), which = solve(rhs_free, t, [v, th], events)
                 if which is hi_event:
                     th = hi

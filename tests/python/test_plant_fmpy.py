@@ -18,7 +18,6 @@ import os
 import subprocess
 import sys
 import time
-from ctypes import byref
 
 import numpy as np
 import pytest
@@ -27,6 +26,7 @@ import scipy.linalg
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
+import fmu_support as fs  # noqa: E402
 import reference_plant as rp  # noqa: E402
 
 INPUTS = ("road.elevation", "valve.current")
@@ -39,63 +39,22 @@ REAL_PARAMETERS = [n for n in rp.PlantParams.names() if n != "actuator_enabled"]
 # --------------------------------------------------------------------------------------------
 # locating and driving the FMU
 # --------------------------------------------------------------------------------------------
-def fmu_path() -> str:
-    env = os.environ.get("QUARTER_CAR_FMU")
-    if env:
-        return os.path.abspath(env)
-    return os.path.normpath(os.path.join(HERE, "..", "..", "target", "fmu", "QuarterCarPlant.fmu"))
-
-
-def fmu_required() -> bool:
-    return os.environ.get("REQUIRE_FMU", "").strip().lower() not in ("", "0", "false", "no")
-
-
 def report(msg: str):
     print(f"\n[QuarterCarPlant] {msg}", flush=True)
 
 
 @pytest.fixture(scope="session")
 def fmu_file():
-    path = fmu_path()
-    if not os.path.isfile(path):
-        msg = (f"FMU not found at {path} (build it first, or point QUARTER_CAR_FMU at it)")
-        if fmu_required():
-            pytest.fail(msg + "; REQUIRE_FMU is set, so a missing FMU is a failure")
-        pytest.skip(msg + "; set REQUIRE_FMU=1 to make this a failure")
-    return path
+    return fs.existing_fmu("QuarterCarPlant", "QUARTER_CAR_FMU")
 
 
 @pytest.fixture(scope="session")
 def fmu_env(fmu_file, tmp_path_factory):
-    from fmpy import extract, read_model_description
-
-    unzipdir = extract(fmu_file, unzipdir=str(tmp_path_factory.mktemp("fmu")))
-    md = read_model_description(unzipdir)
-    return {"file": fmu_file, "dir": unzipdir, "md": md,
-            "vars": {v.name: v for v in md.modelVariables}}
+    return fs.extracted(fmu_file, str(tmp_path_factory.mktemp("fmu")))
 
 
 class FmuRunError(AssertionError):
     pass
-
-
-def _make_callbacks(messages):
-    """FMI 2 callbacks whose logger appends (status, category, message) to `messages`."""
-    from fmpy import calloc, free
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-    from fmpy.logging import addLoggerProxy
-
-    def logger(env, instance_name, status, category, message):
-        messages.append((int(status), (category or b"").decode("utf-8", "replace"),
-                         (message or b"").decode("utf-8", "replace")))
-
-    cb = fmi2CallbackFunctions()
-    cb.logger = fmi2CallbackLoggerTYPE(logger)
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(cb))
-    return cb
 
 
 def run_fmu(env, t, r, u=None, params: dict | None = None, integrator_tolerance=None):
@@ -112,7 +71,7 @@ def run_fmu(env, t, r, u=None, params: dict | None = None, integrator_tolerance=
     if integrator_tolerance is not None:
         params["integrator_tolerance"] = integrator_tolerance
     messages = collections.deque(maxlen=20)
-    callbacks = _make_callbacks(messages)
+    callbacks = fs.make_callbacks(messages)
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=env["dir"],
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
     fmu.instantiate(callbacks=callbacks, loggingOn=True)
