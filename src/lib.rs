@@ -1,5 +1,11 @@
-//! The active-suspension master: FMI 2.0 import ([`import`]) and packaging of our own FMUs
-//! ([`package`]).
+//! The master side of the active-suspension package: FMI 2.0 import, the co-simulation
+//! algorithm, scenarios and roads, measures and reports, and the packager of our FMUs.
 
 pub mod import;
+pub mod master;
+pub mod measures;
 pub mod package;
+pub mod report;
+pub mod road;
+pub mod scenario;
+pub mod system;

@@ -1,6 +1,12 @@
 //! `suspension`: the command line of the active-suspension co-simulation.
 
+use active_suspension::master::{Component, External, Master, Probe, Results, Setup};
+use active_suspension::measures::Measures;
+use active_suspension::report::{plot, write_text, Report};
+use active_suspension::scenario::{self, Algorithm, Scenario};
+use active_suspension::system::{plant_constants, run_scenario};
 use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -16,119 +22,297 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build the FMU libraries (release) and write target/fmu/<model>.fmu
-    Package,
-    /// Run the paper-bump road (model-spec.md section 4) through the plant FMU, passive;
-    /// writes <out>/paper-bump.csv and prints the measures
-    PaperBump {
+    /// Run a scenario (a name in scenarios/ or a path): the active system and the passive
+    /// plant on the same road; writes CSV, JSON and a PNG under <out>/<scenario>/ and prints
+    /// the measures
+    Run {
+        scenario: String,
         /// Output folder
         #[arg(long, default_value = "out")]
-        out: std::path::PathBuf,
-        /// Communication step [s]
+        out: PathBuf,
+        /// Communication step [s], replacing the scenario's
+        #[arg(long)]
+        step: Option<f64>,
+        /// gauss-seidel or jacobi, replacing the scenario's
+        #[arg(long)]
+        algorithm: Option<String>,
+        /// Skip the figure
+        #[arg(long)]
+        no_plot: bool,
+    },
+    /// The paper's scenario: the same as `run paper-bump`
+    PaperBump {
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// List the scenarios in scenarios/
+    List,
+    /// Build the FMU libraries (release) and write target/fmu/<model>.fmu
+    Package,
+    /// Simulate one FMI 2.0 CS FMU alone, inputs from a CSV file (a `time` column and
+    /// columns named like the FMU's inputs, interpolated linearly); writes every output
+    Simulate {
+        fmu: PathBuf,
+        /// CSV of inputs
+        #[arg(long)]
+        input: Option<PathBuf>,
+        #[arg(long, default_value_t = 1.0)]
+        stop: f64,
         #[arg(long, default_value_t = 1e-3)]
         step: f64,
+        /// Parameter settings, name=value (Real)
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Output CSV
+        #[arg(long, default_value = "out/simulate.csv")]
+        output: PathBuf,
     },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Package => match active_suspension::package::package_all() {
-            Ok(paths) => {
-                for p in paths {
-                    println!("{}", p.display());
-                }
-                ExitCode::SUCCESS
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            step,
+            algorithm,
+            no_plot,
+        } => run(&scenario, &out, step, algorithm.as_deref(), !no_plot),
+        Command::PaperBump { out } => run("paper-bump", &out, None, None, true),
+        Command::List => list(),
+        Command::Package => active_suspension::package::package_all().map(|paths| {
+            for p in paths {
+                println!("{}", p.display());
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        },
-        Command::PaperBump { out, step } => match paper_bump(&out, step) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        },
-    }
-}
-
-fn paper_bump_road(t: f64) -> f64 {
-    if (t > 0.2 && t < 0.75) || (t > 1.5 && t < 2.1) {
-        0.02 * (1.0 - (0.3 * std::f64::consts::PI * t).sin())
-    } else {
-        0.0
-    }
-}
-
-/// The passive plant on the paper's road; the closed loop comes with the controller FMU.
-fn paper_bump(out: &std::path::Path, step: f64) -> Result<(), String> {
-    use active_suspension::import::Fmu;
-    use active_suspension::package::{fmu_path, package_all};
-    let path = fmu_path("QuarterCarPlant");
-    if !path.is_file() {
-        package_all()?;
-    }
-    let fmu = Fmu::load(&path).map_err(|e| e.to_string())?;
-    let names = [
-        "body.position",
-        "suspension.deflection",
-        "body.acceleration",
-        "tyre.deflection",
-        "wheel.position",
-    ];
-    let vr = |n: &str| fmu.variable(n).map(|v| v.0).map_err(|e| e.to_string());
-    let outputs: Vec<u32> = names.iter().map(|n| vr(n)).collect::<Result<_, _>>()?;
-    let road = vr("road.elevation")?;
-    let mut s = fmu.instantiate("plant", false).map_err(|e| e.to_string())?;
-    s.setup_experiment(None, 0.0, Some(10.0))
-        .map_err(|e| e.to_string())?;
-    s.set_boolean(&[vr("actuator_enabled")?], &[false])
-        .map_err(|e| e.to_string())?;
-    s.enter_initialization_mode().map_err(|e| e.to_string())?;
-    s.exit_initialization_mode().map_err(|e| e.to_string())?;
-    let steps = (10.0 / step).round() as usize;
-    let mut csv = format!("time,road.elevation,{}\n", names.join(","));
-    let mut rows = Vec::with_capacity(steps);
-    for k in 0..steps {
-        let t = k as f64 * step;
-        s.set_real(&[road], &[paper_bump_road(t)])
-            .map_err(|e| e.to_string())?;
-        s.do_step(t, step).map_err(|e| e.to_string())?;
-        let mut v = vec![0.0; outputs.len()];
-        s.get_real(&outputs, &mut v).map_err(|e| e.to_string())?;
-        let t_end = (k + 1) as f64 * step;
-        csv.push_str(&format!("{t_end},{}", paper_bump_road(t_end)));
-        for x in &v {
-            csv.push_str(&format!(",{x:e}"));
+        }),
+        Command::Simulate {
+            fmu,
+            input,
+            stop,
+            step,
+            set,
+            output,
+        } => simulate(&fmu, input.as_deref(), stop, step, &set, &output),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
-        csv.push('\n');
-        rows.push(v);
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let file = out.join("paper-bump.csv");
-    std::fs::write(&file, csv).map_err(|e| format!("{}: {e}", file.display()))?;
-    let column = |i: usize| rows.iter().map(move |r| r[i]);
-    let rms = |i: usize| (column(i).map(|x| x * x).sum::<f64>() / rows.len() as f64).sqrt();
-    let peak = |i: usize| column(i).fold(0.0f64, |m, x| m.max(x.abs()));
-    println!("paper-bump, passive plant, 10 s, communication step {step} s");
-    println!(
-        "  body displacement      min {:+.4} m, max {:+.4} m",
-        column(0).fold(f64::INFINITY, f64::min),
-        column(0).fold(f64::NEG_INFINITY, f64::max)
-    );
-    println!(
-        "  body acceleration      RMS {:.4} m/s2, peak {:.4} m/s2",
-        rms(2),
-        peak(2)
-    );
-    println!(
-        "  suspension deflection  peak {:.4} m (travel limit 0.08 m)",
-        peak(1)
-    );
-    println!("  tyre deflection        RMS {:.3e} m", rms(3));
-    println!("  results: {}", file.display());
+}
+
+fn list() -> Result<(), String> {
+    for path in scenario::list()? {
+        match Scenario::load(&path) {
+            Ok(s) => println!("{:<24} {}", s.name, s.description),
+            Err(e) => println!("{:<24} (invalid: {e})", path.display()),
+        }
+    }
     Ok(())
+}
+
+fn run(
+    name: &str,
+    out: &Path,
+    step: Option<f64>,
+    algorithm: Option<&str>,
+    with_plot: bool,
+) -> Result<(), String> {
+    let path = scenario::find(name)?;
+    let mut scenario = Scenario::load(&path)?;
+    if let Some(step) = step {
+        scenario.step = step;
+    }
+    if let Some(a) = algorithm {
+        scenario.algorithm = match a {
+            "gauss-seidel" => Algorithm::GaussSeidel,
+            "jacobi" => Algorithm::Jacobi,
+            other => return Err(format!("--algorithm {other}: expected gauss-seidel or jacobi")),
+        };
+    }
+    scenario.validate()?;
+    let dir = out.join(&scenario.name);
+    let constants = plant_constants(&scenario)?;
+
+    let mut failures = Vec::new();
+    let mut finish = |label: &str, result: Result<Results, active_suspension::master::Failure>| {
+        let results = match result {
+            Ok(r) => r,
+            Err(f) => {
+                failures.push(format!("{label} run {f}"));
+                f.results
+            }
+        };
+        if results.rows.is_empty() {
+            return None;
+        }
+        let file = dir.join(format!("{label}.csv"));
+        if let Err(e) = write_text(&file, &results.to_csv()) {
+            failures.push(e);
+        }
+        Some(results)
+    };
+    let active = if scenario.active {
+        finish("active", run_scenario(&scenario, true))
+    } else {
+        None
+    };
+    let passive = if scenario.passive_baseline || !scenario.active {
+        finish("passive", run_scenario(&scenario, false))
+    } else {
+        None
+    };
+    let measures = |r: &Option<Results>| -> Result<Option<Measures>, String> {
+        r.as_ref().map(|r| Measures::of(r, &constants)).transpose()
+    };
+    let report = Report::new(&scenario, measures(&active)?, measures(&passive)?);
+    print!("{}", report.table());
+    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    write_text(&dir.join("measures.json"), &json)?;
+    if with_plot {
+        let figure = dir.join("figure.png");
+        plot(
+            &figure,
+            &format!("{}: passive and active", scenario.name),
+            active.as_ref(),
+            passive.as_ref(),
+        )?;
+        println!("  figure:  {}", figure.display());
+    }
+    println!("  results: {}", dir.display());
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(failures.join("\n"))
+    }
+}
+
+/// Linear interpolation in a CSV of inputs, held constant beyond its ends.
+fn interpolator(times: Vec<f64>, values: Vec<f64>) -> impl Fn(f64) -> f64 {
+    move |t| {
+        let i = times.partition_point(|&x| x <= t);
+        if i == 0 {
+            return values[0];
+        }
+        if i >= times.len() {
+            return values[values.len() - 1];
+        }
+        let (t0, t1) = (times[i - 1], times[i]);
+        let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
+        values[i - 1] + w * (values[i] - values[i - 1])
+    }
+}
+
+fn simulate(
+    path: &Path,
+    input: Option<&Path>,
+    stop: f64,
+    step: f64,
+    set: &[String],
+    output: &Path,
+) -> Result<(), String> {
+    use active_suspension::import::Fmu;
+    use fmi2_description::{Causality, ValueKind};
+    let fmu = Fmu::load(path).map_err(|e| e.to_string())?;
+    let mut slave = fmu.instantiate("fmu", true).map_err(|e| e.to_string())?;
+    for assignment in set {
+        let (name, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| format!("--set {assignment}: expected NAME=VALUE"))?;
+        let value: f64 = value
+            .parse()
+            .map_err(|_| format!("--set {assignment}: '{value}' is not a number"))?;
+        let (vr, _) = fmu.variable(name).map_err(|e| e.to_string())?;
+        slave
+            .set_real(&[vr], &[value])
+            .map_err(|e| format!("--set {assignment}: {e}"))?;
+    }
+    let mut externals = Vec::new();
+    if let Some(input) = input {
+        let text = std::fs::read_to_string(input).map_err(|e| format!("{}: {e}", input.display()))?;
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+        let header: Vec<String> = lines
+            .next()
+            .ok_or_else(|| format!("{}: empty", input.display()))?
+            .split(',')
+            .map(|s| s.trim().trim_matches('"').to_string())
+            .collect();
+        if header.first().map(String::as_str) != Some("time") {
+            return Err(format!("{}: the first column must be 'time'", input.display()));
+        }
+        let mut columns = vec![Vec::new(); header.len()];
+        for (n, line) in lines.enumerate() {
+            let cells: Vec<&str> = line.split(',').collect();
+            if cells.len() != header.len() {
+                return Err(format!(
+                    "{}: line {} has {} cells, the header {}",
+                    input.display(),
+                    n + 2,
+                    cells.len(),
+                    header.len()
+                ));
+            }
+            for (c, cell) in cells.iter().enumerate() {
+                columns[c].push(cell.trim().parse::<f64>().map_err(|_| {
+                    format!("{}: line {}: '{cell}' is not a number", input.display(), n + 2)
+                })?);
+            }
+        }
+        if columns[0].is_empty() {
+            return Err(format!("{}: no rows", input.display()));
+        }
+        for (c, name) in header.iter().enumerate().skip(1) {
+            let v = fmu
+                .description
+                .variable_by_name(name)
+                .filter(|v| v.causality == Causality::Input && v.kind() == Some(ValueKind::Real))
+                .ok_or_else(|| {
+                    format!("{}: column '{name}' is not a Real input of {}", input.display(), fmu.model_name())
+                })?;
+            externals.push(External {
+                to: (0, v.value_reference),
+                signal: Box::new(interpolator(columns[0].clone(), columns[c].clone())),
+                name: name.clone(),
+            });
+        }
+    }
+    let probes = fmu
+        .description
+        .variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.kind() == Some(ValueKind::Real))
+        .map(|v| Probe {
+            component: 0,
+            value_reference: v.value_reference,
+            name: v.name.clone(),
+        })
+        .collect();
+    let mut master = Master {
+        components: vec![Component {
+            name: fmu.model_name().to_string(),
+            slave,
+        }],
+        connections: Vec::new(),
+        externals,
+        probes,
+    };
+    let result = master.run(&Setup {
+        start: 0.0,
+        stop,
+        step,
+        algorithm: Algorithm::GaussSeidel,
+    });
+    let (results, failure) = match result {
+        Ok(r) => (r, None),
+        Err(f) => (f.results.clone(), Some(f.to_string())),
+    };
+    write_text(output, &results.to_csv())?;
+    println!("{} rows written to {}", results.rows.len(), output.display());
+    match failure {
+        Some(f) => Err(f),
+        None => Ok(()),
+    }
 }

@@ -1,0 +1,201 @@
+//! Scenario files (`scenarios/*.toml`): the road, the run, the parameters of each FMU and
+//! what to record.
+
+use crate::road::RoadSpec;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// At each communication point the FMUs' inputs are updated in order from the latest
+    /// outputs until nothing changes, then every FMU steps.
+    #[default]
+    GaussSeidel,
+    /// At each communication point every output is read once, then every input set, then
+    /// every FMU steps: a direct feedthrough is seen one step late.
+    Jacobi,
+}
+
+/// A parameter value in a scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    Boolean(bool),
+    Integer(i64),
+    Real(f64),
+}
+
+/// Paths of the FMUs; by default the ones `suspension package` writes.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FmuPaths {
+    pub plant: Option<PathBuf>,
+    pub controller: Option<PathBuf>,
+}
+
+/// `from` and `to` as `component:variable`, component being `plant` or `controller`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConnectionSpec {
+    pub from: String,
+    pub to: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// [s]
+    pub duration: f64,
+    /// communication step [s]
+    #[serde(default = "default_step")]
+    pub step: f64,
+    #[serde(default)]
+    pub algorithm: Algorithm,
+    /// false: the passive plant alone
+    #[serde(default = "yes")]
+    pub active: bool,
+    /// also run the passive plant on the same road and report both
+    #[serde(default = "yes")]
+    pub passive_baseline: bool,
+    pub road: RoadSpec,
+    #[serde(default)]
+    pub parameters: Parameters,
+    #[serde(default)]
+    pub fmus: FmuPaths,
+    /// Connections besides the ones found by matching names.
+    #[serde(default, rename = "connection")]
+    pub connections: Vec<ConnectionSpec>,
+    /// Outputs to record, by name (`component:name` where a name is ambiguous); empty: the
+    /// default set.
+    #[serde(default)]
+    pub record: Vec<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Parameters {
+    #[serde(default)]
+    pub plant: BTreeMap<String, ParameterValue>,
+    #[serde(default)]
+    pub controller: BTreeMap<String, ParameterValue>,
+}
+
+fn default_step() -> f64 {
+    1e-3
+}
+fn yes() -> bool {
+    true
+}
+
+/// The signals recorded when a scenario names none.
+pub const DEFAULT_RECORD: &[&str] = &[
+    "plant:body.position",
+    "plant:wheel.position",
+    "plant:body.velocity",
+    "plant:body.acceleration",
+    "plant:suspension.deflection",
+    "plant:tyre.deflection",
+    "plant:actuator.pressure",
+    "plant:actuator.force",
+    "plant:valve.position",
+    "controller:valve.current",
+    "controller:sliding.surface",
+    "controller:pressure.command",
+    "controller:adaptation.estimate",
+];
+
+impl Scenario {
+    /// Reads and checks a scenario file; every error names the file and the key.
+    pub fn load(path: &Path) -> Result<Scenario, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let mut scenario: Scenario =
+            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        if scenario.name.is_empty() {
+            scenario.name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+        }
+        scenario
+            .validate()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(scenario)
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.duration > 0.0 && self.duration.is_finite()) {
+            return Err(format!(
+                "duration = {}: expected a positive number of seconds",
+                self.duration
+            ));
+        }
+        if !(self.step > 0.0 && self.step.is_finite()) {
+            return Err(format!(
+                "step = {}: expected a positive number of seconds",
+                self.step
+            ));
+        }
+        if self.step > self.duration {
+            return Err(format!(
+                "step = {} is longer than duration = {}",
+                self.step, self.duration
+            ));
+        }
+        if self.duration / self.step > 1e8 {
+            return Err(format!(
+                "duration / step = {:.3e} communication steps: expected at most 1e8",
+                self.duration / self.step
+            ));
+        }
+        for (i, c) in self.connections.iter().enumerate() {
+            for (key, value) in [("from", &c.from), ("to", &c.to)] {
+                if value.split_once(':').is_none() {
+                    return Err(format!(
+                        "connection[{i}].{key} = \"{value}\": expected \"component:variable\""
+                    ));
+                }
+            }
+        }
+        self.road.validate()
+    }
+}
+
+/// `scenarios/` of the workspace.
+pub fn scenario_dir() -> PathBuf {
+    crate::package::workspace_root().join("scenarios")
+}
+
+/// A scenario by path, or by name in `scenarios/`.
+pub fn find(name_or_path: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(name_or_path);
+    if path.is_file() {
+        return Ok(path);
+    }
+    let named = scenario_dir().join(format!("{name_or_path}.toml"));
+    if named.is_file() {
+        return Ok(named);
+    }
+    Err(format!(
+        "no scenario '{name_or_path}': not a file, and not in {} (suspension list shows them)",
+        scenario_dir().display()
+    ))
+}
+
+/// Every scenario file in `scenarios/`, sorted.
+pub fn list() -> Result<Vec<PathBuf>, String> {
+    let dir = scenario_dir();
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    Ok(files)
+}

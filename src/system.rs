@@ -1,0 +1,288 @@
+//! The active suspension as the master runs it: the plant and the controller FMUs loaded,
+//! parameterised and connected from a scenario, the road on the plant's input.
+
+use crate::import::{Fmu, Slave};
+use crate::master::{Component, Connection, External, Master, Probe, Results, Setup};
+use crate::package::{fmu_path, package_all};
+use crate::road::Road;
+use crate::scenario::{ParameterValue, Scenario, DEFAULT_RECORD};
+use fmi2_description::{Causality, ValueKind};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+pub const PLANT: &str = "plant";
+pub const CONTROLLER: &str = "controller";
+pub const ROAD_INPUT: &str = "road.elevation";
+
+/// The default FMU paths, building and packaging them first when they are missing.
+pub fn default_fmus() -> Result<(PathBuf, PathBuf), String> {
+    let plant = fmu_path("QuarterCarPlant");
+    let controller = fmu_path("FuzzySmcController");
+    if !plant.is_file() || !controller.is_file() {
+        eprintln!("packaging the FMUs (first run) ...");
+        package_all()?;
+    }
+    Ok((plant, controller))
+}
+
+fn set_parameters(
+    fmu: &Fmu,
+    slave: &mut Slave,
+    component: &str,
+    values: &BTreeMap<String, ParameterValue>,
+) -> Result<(), String> {
+    for (name, value) in values {
+        let key = format!("parameters.{component}.{name}");
+        let variable = fmu
+            .description
+            .variable_by_name(name)
+            .ok_or_else(|| format!("{key}: {} has no variable '{name}'", fmu.model_name()))?;
+        if variable.causality != Causality::Parameter {
+            return Err(format!(
+                "{key}: '{name}' of {} is not a parameter (causality {:?})",
+                fmu.model_name(),
+                variable.causality
+            ));
+        }
+        let vr = variable.value_reference;
+        let result = match (variable.kind(), value) {
+            (Some(ValueKind::Real), ParameterValue::Real(x)) => slave.set_real(&[vr], &[*x]),
+            (Some(ValueKind::Real), ParameterValue::Integer(i)) => {
+                slave.set_real(&[vr], &[*i as f64])
+            }
+            (Some(ValueKind::Integer), ParameterValue::Integer(i)) => {
+                let i = i32::try_from(*i)
+                    .map_err(|_| format!("{key} = {i}: out of the 32-bit integer range"))?;
+                slave.set_integer(&[vr], &[i])
+            }
+            (Some(ValueKind::Boolean), ParameterValue::Boolean(b)) => {
+                slave.set_boolean(&[vr], &[*b])
+            }
+            (kind, value) => {
+                return Err(format!(
+                    "{key} = {value:?}: '{name}' is {kind:?}, expected a value of that type"
+                ))
+            }
+        };
+        result.map_err(|e| format!("{key}: {e}"))?;
+    }
+    Ok(())
+}
+
+fn component_index(names: &[&str], component: &str, context: &str) -> Result<usize, String> {
+    names.iter().position(|n| *n == component).ok_or_else(|| {
+        format!("{context}: no component '{component}' (this run has {names:?})")
+    })
+}
+
+fn variable_ref(
+    fmus: &[&Fmu],
+    names: &[&str],
+    qualified: &str,
+    causality: Causality,
+    context: &str,
+) -> Result<(usize, u32), String> {
+    let (component, variable) = qualified
+        .split_once(':')
+        .ok_or_else(|| format!("{context} = \"{qualified}\": expected \"component:variable\""))?;
+    let c = component_index(names, component, context)?;
+    let v = fmus[c]
+        .description
+        .variable_by_name(variable)
+        .filter(|v| v.causality == causality && v.kind() == Some(ValueKind::Real))
+        .ok_or_else(|| {
+            format!(
+                "{context} = \"{qualified}\": {} has no Real {causality:?} '{variable}'",
+                fmus[c].model_name()
+            )
+        })?;
+    Ok((c, v.value_reference))
+}
+
+/// Loads, instantiates, parameterises and connects the FMUs of a scenario and runs it, active
+/// (`active`) or passive.
+pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate::master::Failure> {
+    let fail = |message: String| crate::master::Failure {
+        time: 0.0,
+        message,
+        results: Results::default(),
+    };
+    let (default_plant, default_controller) = match (&scenario.fmus.plant, &scenario.fmus.controller) {
+        (Some(p), Some(c)) => (p.clone(), c.clone()),
+        _ => default_fmus().map_err(fail)?,
+    };
+    let plant_path = scenario.fmus.plant.clone().unwrap_or(default_plant);
+    let controller_path = scenario.fmus.controller.clone().unwrap_or(default_controller);
+    let plant = Fmu::load(&plant_path).map_err(|e| fail(e.to_string()))?;
+    let controller = if active {
+        Some(Fmu::load(&controller_path).map_err(|e| fail(e.to_string()))?)
+    } else {
+        None
+    };
+    let mut fmus: Vec<&Fmu> = vec![&plant];
+    let mut names = vec![PLANT];
+    if let Some(c) = &controller {
+        fmus.push(c);
+        names.push(CONTROLLER);
+    }
+
+    let mut components = Vec::new();
+    for (fmu, name) in fmus.iter().zip(&names) {
+        let mut slave = fmu
+            .instantiate(name, true)
+            .map_err(|e| fail(e.to_string()))?;
+        let mut params = if *name == PLANT {
+            scenario.parameters.plant.clone()
+        } else {
+            scenario.parameters.controller.clone()
+        };
+        if *name == PLANT && fmu.description.variable_by_name("actuator_enabled").is_some() {
+            params.insert("actuator_enabled".into(), ParameterValue::Boolean(active));
+        }
+        set_parameters(fmu, &mut slave, name, &params).map_err(fail)?;
+        components.push(Component {
+            name: name.to_string(),
+            slave,
+        });
+    }
+
+    // Connections by matching names: each input of one component fed by the output of the
+    // same name of another; then the scenario's explicit ones (which replace a match).
+    let mut connections: Vec<Connection> = Vec::new();
+    for (to, fmu) in fmus.iter().enumerate() {
+        for input in fmu.names_with_causality(Causality::Input) {
+            for (from, source) in fmus.iter().enumerate() {
+                if from == to {
+                    continue;
+                }
+                if let Some(v) = source.description.variable_by_name(&input) {
+                    let (Some(target), true) = (
+                        fmu.description.variable_by_name(&input),
+                        v.causality == Causality::Output && v.kind() == Some(ValueKind::Real),
+                    ) else {
+                        continue;
+                    };
+                    connections.push(Connection {
+                        from: (from, v.value_reference),
+                        to: (to, target.value_reference),
+                        label: format!("{}:{input} -> {}:{input}", names[from], names[to]),
+                    });
+                }
+            }
+        }
+    }
+    for (i, c) in scenario.connections.iter().enumerate() {
+        let ctx = format!("connection[{i}]");
+        let from = variable_ref(&fmus, &names, &c.from, Causality::Output, &format!("{ctx}.from"));
+        let to = variable_ref(&fmus, &names, &c.to, Causality::Input, &format!("{ctx}.to"));
+        let (Ok(from), Ok(to)) = (from.clone(), to.clone()) else {
+            // a connection to the controller in a passive run is skipped, not an error
+            if !active && (c.from.starts_with(CONTROLLER) || c.to.starts_with(CONTROLLER)) {
+                continue;
+            }
+            return Err(fail(from.err().or(to.err()).unwrap_or_default()));
+        };
+        connections.retain(|existing| existing.to != to);
+        connections.push(Connection {
+            from,
+            to,
+            label: format!("{} -> {}", c.from, c.to),
+        });
+    }
+
+    let road: Road = scenario.road.build();
+    let road_vr = plant
+        .variable(ROAD_INPUT)
+        .map_err(|e| fail(e.to_string()))?
+        .0;
+    let externals = vec![External {
+        to: (0, road_vr),
+        signal: Box::new(move |t| road.elevation(t)),
+        name: ROAD_INPUT.to_string(),
+    }];
+
+    let record: Vec<String> = if scenario.record.is_empty() {
+        DEFAULT_RECORD.iter().map(|s| s.to_string()).collect()
+    } else {
+        scenario.record.clone()
+    };
+    let mut probes = Vec::new();
+    for (i, qualified) in record.iter().enumerate() {
+        let ctx = format!("record[{i}]");
+        let qualified = if qualified.contains(':') {
+            qualified.clone()
+        } else {
+            // an unqualified name: the one component with such an output
+            let owners: Vec<&str> = fmus
+                .iter()
+                .zip(&names)
+                .filter(|(f, _)| {
+                    f.description
+                        .variable_by_name(qualified)
+                        .is_some_and(|v| v.causality == Causality::Output)
+                })
+                .map(|(_, n)| *n)
+                .collect();
+            match owners.as_slice() {
+                [one] => format!("{one}:{qualified}"),
+                [] if !active => continue,
+                [] => return Err(fail(format!("{ctx} = \"{qualified}\": no component has this output"))),
+                _ => return Err(fail(format!("{ctx} = \"{qualified}\": ambiguous, write component:{qualified} ({owners:?})"))),
+            }
+        };
+        if !active && qualified.starts_with(CONTROLLER) {
+            continue;
+        }
+        let (component, value_reference) =
+            variable_ref(&fmus, &names, &qualified, Causality::Output, &ctx).map_err(fail)?;
+        probes.push(Probe {
+            component,
+            value_reference,
+            name: qualified,
+        });
+    }
+
+    let mut master = Master {
+        components,
+        connections,
+        externals,
+        probes,
+    };
+    master.run(&Setup {
+        start: 0.0,
+        stop: scenario.duration,
+        step: scenario.step,
+        algorithm: scenario.algorithm,
+    })
+}
+
+fn start_value(fmu: &Fmu, name: &str) -> Option<f64> {
+    fmu.description
+        .variable_by_name(name)
+        .and_then(|v| v.real.as_ref())
+        .and_then(|r| r.start)
+}
+
+/// M_s, M_u, K_t and x_b of the scenario's plant: its start values, overridden by the
+/// scenario.
+pub fn plant_constants(scenario: &Scenario) -> Result<crate::measures::PlantConstants, String> {
+    let path = match &scenario.fmus.plant {
+        Some(p) => p.clone(),
+        None => default_fmus()?.0,
+    };
+    let fmu = Fmu::load(&path).map_err(|e| e.to_string())?;
+    let value = |name: &str| -> Result<f64, String> {
+        match scenario.parameters.plant.get(name) {
+            Some(ParameterValue::Real(x)) => Ok(*x),
+            Some(ParameterValue::Integer(i)) => Ok(*i as f64),
+            _ => start_value(&fmu, name)
+                .ok_or_else(|| format!("{}: no start value for {name}", path.display())),
+        }
+    };
+    Ok(crate::measures::PlantConstants {
+        sprung_mass: value("sprung_mass")?,
+        unsprung_mass: value("unsprung_mass")?,
+        tyre_stiffness: value("tyre_stiffness")?,
+        travel_limit: value("travel_limit")?,
+    })
+}
