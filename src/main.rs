@@ -142,7 +142,7 @@ fn run(
         let results = match result {
             Ok(r) => r,
             Err(f) => {
-                failures.push(format!("{label} run {f}"));
+                failures.push(format!("{}: {label} run {f}", path.display()));
                 f.results
             }
         };
@@ -172,7 +172,7 @@ fn run(
     print!("{}", report.table());
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     write_text(&dir.join("measures.json"), &json)?;
-    if with_plot {
+    if with_plot && (active.is_some() || passive.is_some()) {
         let figure = dir.join("figure.png");
         plot(
             &figure,

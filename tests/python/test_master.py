@@ -1,0 +1,235 @@
+"""The Rust master (`suspension`, built by ./scripts/test) against independent expectations:
+a co-simulation loop written here with fmpy's FMU2Slave on the same FMUs, a third-party-style
+FMU built here from C against the FMI 2.0 headers that ship with fmpy (checked against its
+analytic solution), and clear errors for bad scenario files."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+import fmu_support as fs  # noqa: E402
+import reference_plant as rp  # noqa: E402
+
+REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
+STATE = ("body.position", "wheel.position", "body.velocity", "wheel.velocity",
+         "actuator.pressure", "valve.position")
+
+
+def report(msg: str):
+    print(f"\n[master] {msg}", flush=True)
+
+
+@pytest.fixture(scope="session")
+def suspension():
+    path = os.environ.get("SUSPENSION_BIN") or os.path.join(REPO, "target", "release", "suspension")
+    if not os.path.isfile(path):
+        msg = f"the master binary is not at {path} (cargo build --release)"
+        if fs.fmu_required():
+            pytest.fail(msg)
+        pytest.skip(msg)
+    fs.existing_fmu("QuarterCarPlant", "QUARTER_CAR_FMU")
+    fs.existing_fmu("FuzzySmcController", "FUZZY_SMC_FMU")
+    return path
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def run_master(suspension, args, cwd):
+    return subprocess.run([suspension, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+# --------------------------------------------------------------------------------------------
+# the master against an fmpy loop
+# --------------------------------------------------------------------------------------------
+def fmpy_loop(plant_env, ctrl_env, columns, stop_time, step, algorithm, active=True):
+    """The same system co-simulated by fmpy: at each t_k the road is set, then
+    gauss-seidel: controller inputs <- plant outputs, plant u <- controller u (the fixed point);
+    jacobi: every connected output read first, then every input set. Rows recorded after that,
+    then both FMUs step."""
+    plant = fs.Session(plant_env, "plant")
+    plant.initialize({"actuator_enabled": active})
+    ctrl = fs.Session(ctrl_env, "controller") if active else None
+    try:
+        # initialisation: the master iterates to a fixed point in initialisation mode; the
+        # plant's outputs do not depend on u, so one ordered pass reaches it
+        if ctrl:
+            ctrl.fmu.setupExperiment(startTime=0.0, stopTime=stop_time)
+            ctrl.fmu.enterInitializationMode()
+            ctrl.fmu.setReal(ctrl.vr(STATE), plant.fmu.getReal(plant.vr(STATE)))
+            ctrl.fmu.exitInitializationMode()
+        n = int(round(stop_time / step))
+        vr_road = plant.vr(["road.elevation"])
+        vr_u_plant = plant.vr(["valve.current"])
+        probes = []
+        for name in columns[2:]:
+            component, variable = name.split(":", 1)
+            s = plant if component == "plant" else ctrl
+            probes.append((s, s.vr([variable])[0]))
+        rows = []
+        for k in range(n + 1):
+            t = min(k * step, stop_time)
+            r = float(rp.paper_bump(t))
+            plant.fmu.setReal(vr_road, [r])
+            if ctrl:
+                if algorithm == "gauss-seidel":
+                    ctrl.fmu.setReal(ctrl.vr(STATE), plant.fmu.getReal(plant.vr(STATE)))
+                    plant.fmu.setReal(vr_u_plant, ctrl.fmu.getReal(ctrl.vr(["valve.current"])))
+                else:
+                    y = plant.fmu.getReal(plant.vr(STATE))
+                    u = ctrl.fmu.getReal(ctrl.vr(["valve.current"]))
+                    ctrl.fmu.setReal(ctrl.vr(STATE), y)
+                    plant.fmu.setReal(vr_u_plant, u)
+            rows.append([t, r] + [s.fmu.getReal([vr])[0] for s, vr in probes])
+            if k == n:
+                break
+            h = min((k + 1) * step, stop_time) - t
+            if ctrl:
+                ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    finally:
+        plant.close()
+        if ctrl:
+            ctrl.close()
+    data = np.array(rows)
+    return {name: data[:, i] for i, name in enumerate(columns)}
+
+
+@pytest.fixture(scope="session")
+def envs(tmp_path_factory):
+    plant = fs.extracted(fs.existing_fmu("QuarterCarPlant", "QUARTER_CAR_FMU"),
+                         str(tmp_path_factory.mktemp("plant")))
+    ctrl = fs.extracted(fs.existing_fmu("FuzzySmcController", "FUZZY_SMC_FMU"),
+                        str(tmp_path_factory.mktemp("ctrl")))
+    return plant, ctrl
+
+
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+def test_master_agrees_with_an_fmpy_loop(suspension, envs, tmp_path, algorithm):
+    scenario = tmp_path / "short.toml"
+    scenario.write_text('description = "paper-bump, 3 s"\nduration = 3.0\nstep = 1e-3\n'
+                        f'algorithm = "{algorithm}"\n[road]\nkind = "paper-bump"\n')
+    res = run_master(suspension, ["run", str(scenario), "--out", str(tmp_path), "--no-plot"], REPO)
+    assert res.returncode == 0, res.stderr
+    for label, active in (("active", True), ("passive", False)):
+        master = read_csv(tmp_path / "short" / f"{label}.csv")
+        columns = list(master)
+        ours = fmpy_loop(*envs, columns, 3.0, 1e-3, algorithm, active)
+        worst = 0.0
+        for name in columns:
+            scale = max(np.max(np.abs(ours[name])), 1e-300)
+            diff = np.max(np.abs(master[name] - ours[name])) / scale
+            worst = max(worst, diff)
+            assert diff <= 1e-9, (label, name, diff)
+        report(f"{algorithm} {label}: {len(columns)} columns x {len(master['time'])} rows, "
+               f"worst relative difference {worst:.1e}")
+
+
+def test_main_command_writes_everything(suspension, tmp_path):
+    res = run_master(suspension, ["run", "paper-bump", "--out", str(tmp_path)], REPO)
+    assert res.returncode == 0, res.stderr
+    out = tmp_path / "paper-bump"
+    for name in ("active.csv", "passive.csv", "measures.json", "figure.png"):
+        assert (out / name).is_file(), name
+    import json
+    m = json.loads((out / "measures.json").read_text())
+    assert m["ratio"]["rms_body_acceleration"] < 0.75
+    with open(out / "figure.png", "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    assert "RMS body acceleration" in res.stdout
+    report("paper-bump table:\n" + res.stdout)
+
+
+# --------------------------------------------------------------------------------------------
+# a third-party-style FMU
+# --------------------------------------------------------------------------------------------
+@pytest.fixture(scope="session")
+def oscillator_fmu(tmp_path_factory):
+    import fmpy
+
+    gcc = shutil.which("gcc") or shutil.which("cc")
+    if gcc is None:
+        pytest.skip("no C compiler")
+    headers = os.path.join(os.path.dirname(fmpy.__file__), "c-code")
+    work = tmp_path_factory.mktemp("oscillator")
+    so = work / "Oscillator.so"
+    subprocess.run([gcc, "-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-I", headers,
+                    os.path.join(HERE, "oscillator", "oscillator.c"), "-o", str(so), "-lm"],
+                   check=True)
+    fmu = work / "Oscillator.fmu"
+    with zipfile.ZipFile(fmu, "w") as z:
+        z.write(os.path.join(HERE, "oscillator", "modelDescription.xml"), "modelDescription.xml")
+        z.write(so, "binaries/linux64/Oscillator.so")
+    return fmu
+
+
+def oscillator_exact(t, m, c, k, x0, f):
+    """x(t) of m x'' + c x' + k x = f (constant) from x(0) = x0, v(0) = 0, underdamped."""
+    wn = math.sqrt(k / m)
+    zeta = c / (2 * math.sqrt(k * m))
+    wd = wn * math.sqrt(1 - zeta**2)
+    xs = f / k
+    a = x0 - xs
+    return xs + a * np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta * wn / wd * np.sin(wd * t))
+
+
+@pytest.mark.parametrize("force", [0.0, 15.0])
+def test_master_runs_a_foreign_fmu(suspension, oscillator_fmu, tmp_path, force):
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(oscillator_fmu)) == []
+    args = ["simulate", str(oscillator_fmu), "--stop", "5", "--step", "0.01",
+            "--set", "c=0.4", "--output", str(tmp_path / "osc.csv")]
+    if force:
+        inputs = tmp_path / "force.csv"
+        inputs.write_text(f"time,f\n0,{force}\n5,{force}\n")
+        args += ["--input", str(inputs)]
+    res = run_master(suspension, args, REPO)
+    assert res.returncode == 0, res.stderr
+    out = read_csv(tmp_path / "osc.csv")
+    exact = oscillator_exact(out["time"], 1.0, 0.4, 39.47841760435743, 1.0, force)
+    err = np.max(np.abs(out["x"] - exact))
+    report(f"foreign oscillator FMU, f = {force} N: {len(out['time'])} rows, max |x - exact| = {err:.2e} m")
+    assert len(out["time"]) == 501 and out["time"][-1] == 5.0
+    assert err < 1e-9
+
+
+# --------------------------------------------------------------------------------------------
+# bad scenario files
+# --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("text,expected", [
+    ('duration = 1.0\ndurration = 2.0\n[road]\nkind = "curb"\nheight = 0.05\n', "durration"),
+    ('duration = -1.0\n[road]\nkind = "curb"\nheight = 0.05\n', "duration = -1"),
+    ('duration = 1.0\n[road]\nkind = "speed-bump"\n', "speed-bump"),
+    ('duration = 1.0\nstep = 0.0\n[road]\nkind = "curb"\nheight = 0.05\n', "step = 0"),
+    ('duration = 1.0\n[road]\nkind = "iso8608"\nclass = "Z"\nspeed = 10.0\n', "road.class"),
+    ('duration = 1.0\nalgorithm = "newton"\n[road]\nkind = "curb"\nheight = 0.05\n', "newton"),
+    ('duration = 1.0\n[road]\nkind = "curb"\nheight = 0.05\n[parameters.plant]\nsprung_mas = 400.0\n',
+     "sprung_mas"),
+    ('duration = 1.0\n[road]\nkind = "curb"\nheight = 0.05\n[parameters.controller]\npreset = 7\n',
+     "preset"),
+])
+def test_bad_scenario_files_are_named_and_explained(suspension, tmp_path, text, expected):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    res = run_master(suspension, ["run", str(path), "--out", str(tmp_path), "--no-plot"], REPO)
+    assert res.returncode != 0
+    assert str(path) in res.stderr and expected in res.stderr, res.stderr
+    report(f"bad scenario ({expected}): {res.stderr.strip().splitlines()[0]}")
