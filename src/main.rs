@@ -45,6 +45,20 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Communication-step study: the measures of a scenario's active run at each step, and
+    /// their change against the finest; writes <out>/<scenario>/step-study.csv
+    StepStudy {
+        scenario: String,
+        /// Communication steps [s]
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "5e-3,2e-3,1e-3,5e-4,2e-4,1e-4,5e-5"
+        )]
+        steps: Vec<f64>,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// List the scenarios in scenarios/
     List,
     /// Build the FMU libraries (release) and write target/fmu/<model>.fmu
@@ -80,6 +94,11 @@ fn main() -> ExitCode {
             no_plot,
         } => run(&scenario, &out, step, algorithm.as_deref(), !no_plot),
         Command::PaperBump { out } => run("paper-bump", &out, None, None, true),
+        Command::StepStudy {
+            scenario,
+            steps,
+            out,
+        } => step_study(&scenario, &steps, &out),
         Command::List => list(),
         Command::Package => active_suspension::package::package_all().map(|paths| {
             for p in paths {
@@ -130,7 +149,11 @@ fn run(
         scenario.algorithm = match a {
             "gauss-seidel" => Algorithm::GaussSeidel,
             "jacobi" => Algorithm::Jacobi,
-            other => return Err(format!("--algorithm {other}: expected gauss-seidel or jacobi")),
+            other => {
+                return Err(format!(
+                    "--algorithm {other}: expected gauss-seidel or jacobi"
+                ))
+            }
         };
     }
     scenario.validate()?;
@@ -190,6 +213,63 @@ fn run(
     }
 }
 
+fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
+    let path = scenario::find(name)?;
+    let base = Scenario::load(&path)?;
+    let constants = plant_constants(&base)?;
+    let mut steps = steps.to_vec();
+    steps.sort_by(|a, b| b.total_cmp(a));
+    let mut rows: Vec<(f64, Measures, f64)> = Vec::new();
+    for &step in &steps {
+        let mut scenario = base.clone();
+        scenario.step = step;
+        scenario.validate()?;
+        let started = std::time::Instant::now();
+        let results = run_scenario(&scenario, scenario.active)
+            .map_err(|f| format!("{}: step {step} s: {f}", path.display()))?;
+        let seconds = started.elapsed().as_secs_f64();
+        rows.push((step, Measures::of(&results, &constants)?, seconds));
+    }
+    let Some((_, finest, _)) = rows.last().cloned() else {
+        return Err("no steps given".into());
+    };
+    type Measure = fn(&Measures) -> f64;
+    let keys: [(&str, Measure); 5] = [
+        ("rms_acc", |m| m.rms_body_acceleration),
+        ("wk_rms_acc", |m| m.wk_rms_body_acceleration),
+        ("peak_acc", |m| m.peak_body_acceleration),
+        ("peak_deflection", |m| m.peak_suspension_deflection),
+        ("rms_tyre_deflection", |m| m.rms_tyre_deflection),
+    ];
+    let mut table = format!(
+        "{} step study ({} s)\n  {:>9}",
+        base.name, base.duration, "step [s]"
+    );
+    let mut csv = String::from("step");
+    for (k, _) in &keys {
+        table.push_str(&format!(" {k:>20}"));
+        csv.push_str(&format!(",{k},{k}_change"));
+    }
+    table.push_str(&format!(" {:>8}\n", "wall [s]"));
+    csv.push_str(",wall_seconds\n");
+    for (step, m, seconds) in &rows {
+        table.push_str(&format!("  {step:>9.1e}"));
+        csv.push_str(&format!("{step:e}"));
+        for (_, f) in &keys {
+            let change = f(m) / f(&finest) - 1.0;
+            table.push_str(&format!(" {:>10.5} ({:>+7.2}%)", f(m), 100.0 * change));
+            csv.push_str(&format!(",{:?},{change:?}", f(m)));
+        }
+        table.push_str(&format!(" {seconds:>8.2}\n"));
+        csv.push_str(&format!(",{seconds:.3}\n"));
+    }
+    print!("{table}");
+    let file = out.join(&base.name).join("step-study.csv");
+    write_text(&file, &csv)?;
+    println!("  written: {}", file.display());
+    Ok(())
+}
+
 /// Linear interpolation in a CSV of inputs, held constant beyond its ends.
 fn interpolator(times: Vec<f64>, values: Vec<f64>) -> impl Fn(f64) -> f64 {
     move |t| {
@@ -232,7 +312,8 @@ fn simulate(
     }
     let mut externals = Vec::new();
     if let Some(input) = input {
-        let text = std::fs::read_to_string(input).map_err(|e| format!("{}: {e}", input.display()))?;
+        let text =
+            std::fs::read_to_string(input).map_err(|e| format!("{}: {e}", input.display()))?;
         let mut lines = text.lines().filter(|l| !l.trim().is_empty());
         let header: Vec<String> = lines
             .next()
@@ -241,7 +322,10 @@ fn simulate(
             .map(|s| s.trim().trim_matches('"').to_string())
             .collect();
         if header.first().map(String::as_str) != Some("time") {
-            return Err(format!("{}: the first column must be 'time'", input.display()));
+            return Err(format!(
+                "{}: the first column must be 'time'",
+                input.display()
+            ));
         }
         let mut columns = vec![Vec::new(); header.len()];
         for (n, line) in lines.enumerate() {
@@ -257,7 +341,11 @@ fn simulate(
             }
             for (c, cell) in cells.iter().enumerate() {
                 columns[c].push(cell.trim().parse::<f64>().map_err(|_| {
-                    format!("{}: line {}: '{cell}' is not a number", input.display(), n + 2)
+                    format!(
+                        "{}: line {}: '{cell}' is not a number",
+                        input.display(),
+                        n + 2
+                    )
                 })?);
             }
         }
@@ -270,7 +358,11 @@ fn simulate(
                 .variable_by_name(name)
                 .filter(|v| v.causality == Causality::Input && v.kind() == Some(ValueKind::Real))
                 .ok_or_else(|| {
-                    format!("{}: column '{name}' is not a Real input of {}", input.display(), fmu.model_name())
+                    format!(
+                        "{}: column '{name}' is not a Real input of {}",
+                        input.display(),
+                        fmu.model_name()
+                    )
                 })?;
             externals.push(External {
                 to: (0, v.value_reference),
@@ -310,7 +402,11 @@ fn simulate(
         Err(f) => (f.results.clone(), Some(f.to_string())),
     };
     write_text(output, &results.to_csv())?;
-    println!("{} rows written to {}", results.rows.len(), output.display());
+    println!(
+        "{} rows written to {}",
+        results.rows.len(),
+        output.display()
+    );
     match failure {
         Some(f) => Err(f),
         None => Ok(()),

@@ -269,9 +269,7 @@ impl<'a> Master<'a> {
             let next = if next > stop - tolerance { stop } else { next };
             let h = next - t;
             for c in &mut self.components {
-                c.slave
-                    .do_step(t, h)
-                    .map_err(|e| call_error(&c.name, e))?;
+                c.slave.do_step(t, h).map_err(|e| call_error(&c.name, e))?;
             }
             k += 1;
         }

@@ -143,16 +143,44 @@ impl Measures {
     /// (label, unit, value) rows for the report table.
     pub fn rows(&self) -> Vec<(&'static str, &'static str, Option<f64>)> {
         vec![
-            ("RMS body acceleration", "m/s2", Some(self.rms_body_acceleration)),
-            ("Wk-weighted RMS body acceleration", "m/s2", Some(self.wk_rms_body_acceleration)),
-            ("peak body acceleration", "m/s2", Some(self.peak_body_acceleration)),
+            (
+                "RMS body acceleration",
+                "m/s2",
+                Some(self.rms_body_acceleration),
+            ),
+            (
+                "Wk-weighted RMS body acceleration",
+                "m/s2",
+                Some(self.wk_rms_body_acceleration),
+            ),
+            (
+                "peak body acceleration",
+                "m/s2",
+                Some(self.peak_body_acceleration),
+            ),
             ("body displacement min", "m", Some(self.body_position_min)),
             ("body displacement max", "m", Some(self.body_position_max)),
-            ("peak suspension deflection", "m", Some(self.peak_suspension_deflection)),
-            ("working space used (peak |d| / x_b)", "-", Some(self.working_space_used)),
+            (
+                "peak suspension deflection",
+                "m",
+                Some(self.peak_suspension_deflection),
+            ),
+            (
+                "working space used (peak |d| / x_b)",
+                "-",
+                Some(self.working_space_used),
+            ),
             ("RMS tyre deflection", "m", Some(self.rms_tyre_deflection)),
-            ("peak dynamic tyre load ratio", "-", Some(self.peak_dynamic_tyre_load_ratio)),
-            ("RMS dynamic tyre load ratio", "-", Some(self.rms_dynamic_tyre_load_ratio)),
+            (
+                "peak dynamic tyre load ratio",
+                "-",
+                Some(self.peak_dynamic_tyre_load_ratio),
+            ),
+            (
+                "RMS dynamic tyre load ratio",
+                "-",
+                Some(self.rms_dynamic_tyre_load_ratio),
+            ),
             ("peak actuator force", "N", Some(self.peak_actuator_force)),
             ("peak valve current", "mA", Some(self.peak_valve_current)),
             ("final theta_hat", "-", self.final_estimate),
@@ -168,7 +196,7 @@ mod tests {
     #[test]
     fn weighted_rms_of_a_sine() {
         let dt = 1e-3;
-        for f in [0.5, 1.0, 2.0, 5.0, 10.0, 40.0] {
+        for f in [0.5f64, 1.0, 2.0, 5.0, 10.0, 40.0] {
             // twenty whole periods, so the sine sits in one FFT bin
             let n = (20.0 / f / dt).round() as usize;
             let x: Vec<f64> = (0..n)
@@ -176,7 +204,10 @@ mod tests {
                 .collect();
             let expected = wk_magnitude(f) / 2f64.sqrt();
             let got = wk_weighted_rms(&x, dt);
-            assert!((got / expected - 1.0).abs() < 1e-9, "{f} Hz: {got} vs {expected}");
+            assert!(
+                (got / expected - 1.0).abs() < 1e-9,
+                "{f} Hz: {got} vs {expected}"
+            );
         }
     }
 

@@ -42,6 +42,45 @@ pub fn fmu_path(model_identifier: &str) -> PathBuf {
         .join(format!("{model_identifier}.fmu"))
 }
 
+fn newest_modification(dir: &Path) -> Option<std::time::SystemTime> {
+    let mut newest = None;
+    for entry in std::fs::read_dir(dir).ok()?.flatten() {
+        let path = entry.path();
+        let time = if path.is_dir() {
+            newest_modification(&path)
+        } else {
+            entry.metadata().and_then(|m| m.modified()).ok()
+        };
+        newest = newest.max(time);
+    }
+    newest
+}
+
+/// True when an `.fmu` is missing or older than any source it is built from (the FMU crates,
+/// the FMI layer, the modelDescriptions). Outside the source tree it is never stale.
+pub fn needs_packaging() -> bool {
+    let root = workspace_root();
+    let sources = [
+        "fmu-plant",
+        "fmu-controller",
+        "fmi2-export",
+        "fmi2-description",
+        "modelDescription",
+    ];
+    let newest_source = sources
+        .iter()
+        .filter_map(|d| newest_modification(&root.join(d)))
+        .max();
+    FMUS.iter().any(|fmu| {
+        let built = std::fs::metadata(fmu_path(fmu.model_identifier)).and_then(|m| m.modified());
+        match (built, newest_source) {
+            (Err(_), _) => true,
+            (Ok(built), Some(source)) => source > built,
+            (Ok(_), None) => false,
+        }
+    })
+}
+
 /// Builds the shared libraries in release mode and writes every `.fmu`; returns their paths.
 pub fn package_all() -> Result<Vec<PathBuf>, String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());

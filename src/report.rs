@@ -163,7 +163,12 @@ pub fn plot(
         let r = r?;
         let t = r.column("time")?;
         let y = r.column(panel.column)?;
-        Some(t.into_iter().zip(y).map(|(t, y)| (t, y * panel.scale)).collect())
+        Some(
+            t.into_iter()
+                .zip(y)
+                .map(|(t, y)| (t, y * panel.scale))
+                .collect(),
+        )
     };
     for (area, panel) in areas.iter().zip(PANELS) {
         let a = series(active, panel);
@@ -210,7 +215,9 @@ pub fn plot(
                 .draw_series(LineSeries::new(a, RGBColor(200, 30, 30).stroke_width(2)))
                 .map_err(|e| fail(&e))?
                 .label("active")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(200, 30, 30)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(200, 30, 30))
+                });
         }
         chart
             .configure_series_labels()

@@ -127,9 +127,7 @@ impl RoadSpec {
                     ));
                 }
                 if !(1..=100_000).contains(&harmonics) {
-                    return Err(format!(
-                        "road.harmonics = {harmonics}: expected 1..100000"
-                    ));
+                    return Err(format!("road.harmonics = {harmonics}: expected 1..100000"));
                 }
                 positive("speed", speed)
             }
@@ -184,9 +182,8 @@ impl RoadSpec {
                 let g0 = iso8608_reference_psd(class).unwrap_or(0.0);
                 let (lo, hi) = ISO8608_BAND;
                 let dn = (hi - lo) / harmonics as f64;
-                let frequencies: Vec<f64> = (0..harmonics)
-                    .map(|i| lo + (i as f64 + 0.5) * dn)
-                    .collect();
+                let frequencies: Vec<f64> =
+                    (0..harmonics).map(|i| lo + (i as f64 + 0.5) * dn).collect();
                 // Each harmonic carries the PSD's power in its band: a_i^2 / 2 = G_d(n_i) dn.
                 let amplitudes = frequencies
                     .iter()
@@ -274,9 +271,8 @@ impl Road {
                     duration,
                 } => {
                     if (0.0..=duration).contains(&t) {
-                        let phase = 2.0
-                            * PI
-                            * (f_start * t + 0.5 * (f_end - f_start) * t * t / duration);
+                        let phase =
+                            2.0 * PI * (f_start * t + 0.5 * (f_end - f_start) * t * t / duration);
                         amplitude * phase.sin()
                     } else {
                         0.0
@@ -321,7 +317,10 @@ mod tests {
         let g0 = 256e-6;
         let (lo, hi) = ISO8608_BAND;
         let expected = g0 * 0.01 * (1.0 / lo - 1.0 / hi);
-        assert!((variance / expected - 1.0).abs() < 0.01, "{variance} vs {expected}");
+        assert!(
+            (variance / expected - 1.0).abs() < 0.01,
+            "{variance} vs {expected}"
+        );
         let again = spec.build();
         assert_eq!(road.elevation(1.234), again.elevation(1.234));
     }

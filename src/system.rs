@@ -14,12 +14,13 @@ pub const PLANT: &str = "plant";
 pub const CONTROLLER: &str = "controller";
 pub const ROAD_INPUT: &str = "road.elevation";
 
-/// The default FMU paths, building and packaging them first when they are missing.
+/// The default FMU paths, building and packaging them first when they are missing or older
+/// than their sources.
 pub fn default_fmus() -> Result<(PathBuf, PathBuf), String> {
     let plant = fmu_path("QuarterCarPlant");
     let controller = fmu_path("FuzzySmcController");
-    if !plant.is_file() || !controller.is_file() {
-        eprintln!("packaging the FMUs (first run) ...");
+    if crate::package::needs_packaging() {
+        eprintln!("building and packaging the FMUs ...");
         package_all()?;
     }
     Ok((plant, controller))
@@ -70,9 +71,10 @@ fn set_parameters(
 }
 
 fn component_index(names: &[&str], component: &str, context: &str) -> Result<usize, String> {
-    names.iter().position(|n| *n == component).ok_or_else(|| {
-        format!("{context}: no component '{component}' (this run has {names:?})")
-    })
+    names
+        .iter()
+        .position(|n| *n == component)
+        .ok_or_else(|| format!("{context}: no component '{component}' (this run has {names:?})"))
 }
 
 fn variable_ref(
@@ -107,12 +109,17 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
         message,
         results: Results::default(),
     };
-    let (default_plant, default_controller) = match (&scenario.fmus.plant, &scenario.fmus.controller) {
-        (Some(p), Some(c)) => (p.clone(), c.clone()),
-        _ => default_fmus().map_err(fail)?,
-    };
+    let (default_plant, default_controller) =
+        match (&scenario.fmus.plant, &scenario.fmus.controller) {
+            (Some(p), Some(c)) => (p.clone(), c.clone()),
+            _ => default_fmus().map_err(fail)?,
+        };
     let plant_path = scenario.fmus.plant.clone().unwrap_or(default_plant);
-    let controller_path = scenario.fmus.controller.clone().unwrap_or(default_controller);
+    let controller_path = scenario
+        .fmus
+        .controller
+        .clone()
+        .unwrap_or(default_controller);
     let plant = Fmu::load(&plant_path).map_err(|e| fail(e.to_string()))?;
     let controller = if active {
         Some(Fmu::load(&controller_path).map_err(|e| fail(e.to_string()))?)
@@ -136,7 +143,12 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
         } else {
             scenario.parameters.controller.clone()
         };
-        if *name == PLANT && fmu.description.variable_by_name("actuator_enabled").is_some() {
+        if *name == PLANT
+            && fmu
+                .description
+                .variable_by_name("actuator_enabled")
+                .is_some()
+        {
             params.insert("actuator_enabled".into(), ParameterValue::Boolean(active));
         }
         set_parameters(fmu, &mut slave, name, &params).map_err(fail)?;
@@ -173,7 +185,13 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
     }
     for (i, c) in scenario.connections.iter().enumerate() {
         let ctx = format!("connection[{i}]");
-        let from = variable_ref(&fmus, &names, &c.from, Causality::Output, &format!("{ctx}.from"));
+        let from = variable_ref(
+            &fmus,
+            &names,
+            &c.from,
+            Causality::Output,
+            &format!("{ctx}.from"),
+        );
         let to = variable_ref(&fmus, &names, &c.to, Causality::Input, &format!("{ctx}.to"));
         let (Ok(from), Ok(to)) = (from.clone(), to.clone()) else {
             // a connection to the controller in a passive run is skipped, not an error
@@ -226,8 +244,14 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
             match owners.as_slice() {
                 [one] => format!("{one}:{qualified}"),
                 [] if !active => continue,
-                [] => return Err(fail(format!("{ctx} = \"{qualified}\": no component has this output"))),
-                _ => return Err(fail(format!("{ctx} = \"{qualified}\": ambiguous, write component:{qualified} ({owners:?})"))),
+                [] => {
+                    return Err(fail(format!(
+                        "{ctx} = \"{qualified}\": no component has this output"
+                    )))
+                }
+                _ => return Err(fail(format!(
+                    "{ctx} = \"{qualified}\": ambiguous, write component:{qualified} ({owners:?})"
+                ))),
             }
         };
         if !active && qualified.starts_with(CONTROLLER) {

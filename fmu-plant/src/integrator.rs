@@ -105,7 +105,9 @@ impl Sdirk3 {
         let mut steps_taken: u64 = 0;
         while t < t1 {
             let remaining = t1 - t;
-            let last = h >= remaining * (1.0 - 1e-12);
+            // Stretch a step that would stop just short of t1: the sliver left over would be
+            // too short to take (found by a 0.2 ms communication step study).
+            let last = h >= remaining * 0.99;
             if last {
                 h = remaining;
             }

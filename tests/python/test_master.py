@@ -233,3 +233,22 @@ def test_bad_scenario_files_are_named_and_explained(suspension, tmp_path, text, 
     assert res.returncode != 0
     assert str(path) in res.stderr and expected in res.stderr, res.stderr
     report(f"bad scenario ({expected}): {res.stderr.strip().splitlines()[0]}")
+
+
+def test_fine_communication_step(suspension, tmp_path):
+    """At 0.2 ms the plant once stopped with Discard: its integrator left a sliver of the
+    communication step too short to take. The run must complete, and its measures be within
+    0.5 % of the 1 ms run (the step study in docs/master.md)."""
+    import json
+
+    res = run_master(suspension, ["run", "paper-bump", "--step", "2e-4", "--out", str(tmp_path),
+                                  "--no-plot"], REPO)
+    assert res.returncode == 0, res.stderr
+    fine = json.loads((tmp_path / "paper-bump" / "measures.json").read_text())
+    res = run_master(suspension, ["run", "paper-bump", "--out", str(tmp_path / "coarse"),
+                                  "--no-plot"], REPO)
+    assert res.returncode == 0, res.stderr
+    coarse = json.loads((tmp_path / "coarse" / "paper-bump" / "measures.json").read_text())
+    for key in ("rms_body_acceleration", "wk_rms_body_acceleration", "rms_tyre_deflection"):
+        rel = abs(coarse["active"][key] / fine["active"][key] - 1)
+        assert rel < 5e-3, (key, rel)
