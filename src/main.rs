@@ -176,6 +176,21 @@ fn run(
         if let Err(e) = write_text(&file, &results.to_csv()) {
             failures.push(e);
         }
+        let warnings = results
+            .log
+            .iter()
+            .filter(|l| l.contains("[Warning"))
+            .count();
+        let log = dir.join(format!("{label}.log"));
+        if let Err(e) = write_text(&log, &(results.log.join("\n") + "\n")) {
+            failures.push(e);
+        }
+        if warnings > 0 {
+            println!(
+                "  {label}: {warnings} warnings from the FMUs, see {}",
+                log.display()
+            );
+        }
         Some(results)
     };
     let active = if scenario.active {

@@ -18,6 +18,9 @@ pub struct Component {
 pub struct Connection {
     pub from: (usize, u32),
     pub to: (usize, u32),
+    /// Whether the output depends directly on its component's inputs (ModelStructure); such a
+    /// source's inputs are updated before it is read.
+    pub feedthrough: bool,
     /// `component:variable -> component:variable`, for messages
     pub label: String,
 }
@@ -51,6 +54,8 @@ pub struct Results {
     /// `time`, the externals' names, then the probes' names.
     pub columns: Vec<String>,
     pub rows: Vec<Vec<f64>>,
+    /// What the FMUs logged, as `t = ... component [status/category]: message`.
+    pub log: Vec<String>,
 }
 
 impl Results {
@@ -100,27 +105,28 @@ fn call_error(component: &str, e: ImportError) -> String {
 }
 
 impl<'a> Master<'a> {
-    fn get(&mut self, (c, vr): (usize, u32)) -> Result<f64, String> {
-        let mut v = [0.0];
+    /// One fmi2GetReal per call, every value checked finite.
+    fn get_many(&mut self, c: usize, vrs: &[u32]) -> Result<Vec<f64>, String> {
+        let mut values = vec![0.0; vrs.len()];
         let component = &mut self.components[c];
         component
             .slave
-            .get_real(&[vr], &mut v)
+            .get_real(vrs, &mut values)
             .map_err(|e| call_error(&component.name, e))?;
-        if !v[0].is_finite() {
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
             return Err(format!(
-                "{}: fmi2GetReal returned {} for value reference {vr}",
-                component.name, v[0]
+                "{}: fmi2GetReal returned {} for value reference {}",
+                component.name, values[i], vrs[i]
             ));
         }
-        Ok(v[0])
+        Ok(values)
     }
 
-    fn set(&mut self, (c, vr): (usize, u32), value: f64) -> Result<(), String> {
+    fn set_many(&mut self, c: usize, vrs: &[u32], values: &[f64]) -> Result<(), String> {
         let component = &mut self.components[c];
         component
             .slave
-            .set_real(&[vr], &[value])
+            .set_real(vrs, values)
             .map_err(|e| call_error(&component.name, e))?;
         Ok(())
     }
@@ -128,35 +134,101 @@ impl<'a> Master<'a> {
     fn set_externals(&mut self, t: f64) -> Result<(), String> {
         for i in 0..self.externals.len() {
             let value = (self.externals[i].signal)(t);
-            self.set(self.externals[i].to, value)?;
+            let (c, vr) = self.externals[i].to;
+            self.set_many(c, &[vr], &[value])?;
         }
         Ok(())
     }
 
-    /// Connections grouped by the component that receives them, in component order.
-    fn by_receiver(&self) -> Vec<Vec<usize>> {
-        let mut groups = vec![Vec::new(); self.components.len()];
-        for (i, c) in self.connections.iter().enumerate() {
-            groups[c.to.0].push(i);
+    /// Receivers in an order where a component whose outputs feed through from its inputs
+    /// gets its inputs before the components it feeds (a topological order; what remains
+    /// of a cycle keeps the components' order). Each entry: receiver and its connections.
+    fn schedule(&self) -> Vec<(usize, Vec<usize>)> {
+        let n = self.components.len();
+        let mut before = vec![Vec::new(); n];
+        for c in &self.connections {
+            if c.feedthrough && c.from.0 != c.to.0 && !before[c.to.0].contains(&c.from.0) {
+                before[c.to.0].push(c.from.0);
+            }
         }
-        groups
+        let mut order = Vec::with_capacity(n);
+        let mut placed = vec![false; n];
+        while order.len() < n {
+            let next = (0..n)
+                .find(|&i| !placed[i] && before[i].iter().all(|&j| placed[j]))
+                .or_else(|| (0..n).find(|&i| !placed[i]));
+            let Some(i) = next else { break };
+            placed[i] = true;
+            order.push(i);
+        }
+        order
+            .into_iter()
+            .map(|receiver| {
+                let incoming = (0..self.connections.len())
+                    .filter(|&i| self.connections[i].to.0 == receiver)
+                    .collect();
+                (receiver, incoming)
+            })
+            .filter(|(_, incoming): &(usize, Vec<usize>)| !incoming.is_empty())
+            .collect()
     }
 
-    /// Gauss-Seidel: inputs updated component by component from the latest outputs, passes
-    /// repeated until no input changes. Returns the number of passes.
-    fn propagate_to_fixed_point(&mut self, last: &mut [Option<f64>]) -> Result<usize, String> {
-        let groups = self.by_receiver();
+    /// The current values of the given connections' sources, one call per source component.
+    fn read_sources(&mut self, connections: &[usize]) -> Result<Vec<f64>, String> {
+        let mut values = vec![0.0; connections.len()];
+        for source in 0..self.components.len() {
+            let picked: Vec<usize> = (0..connections.len())
+                .filter(|&k| self.connections[connections[k]].from.0 == source)
+                .collect();
+            if picked.is_empty() {
+                continue;
+            }
+            let vrs: Vec<u32> = picked
+                .iter()
+                .map(|&k| self.connections[connections[k]].from.1)
+                .collect();
+            for (k, v) in picked.into_iter().zip(self.get_many(source, &vrs)?) {
+                values[k] = v;
+            }
+        }
+        Ok(values)
+    }
+
+    /// Sets the connections whose value changed, one call per receiver.
+    fn write_inputs(
+        &mut self,
+        receiver: usize,
+        connections: &[usize],
+        values: &[f64],
+        last: &mut [Option<f64>],
+    ) -> Result<bool, String> {
+        let mut vrs = Vec::new();
+        let mut changed = Vec::new();
+        for (&i, &value) in connections.iter().zip(values) {
+            if last[i] != Some(value) {
+                vrs.push(self.connections[i].to.1);
+                changed.push(value);
+                last[i] = Some(value);
+            }
+        }
+        if !vrs.is_empty() {
+            self.set_many(receiver, &vrs, &changed)?;
+        }
+        Ok(!vrs.is_empty())
+    }
+
+    /// Gauss-Seidel: inputs updated receiver by receiver (in [`Self::schedule`] order) from
+    /// the latest outputs, passes repeated until no input changes. Returns the passes taken.
+    fn propagate_to_fixed_point(
+        &mut self,
+        schedule: &[(usize, Vec<usize>)],
+        last: &mut [Option<f64>],
+    ) -> Result<usize, String> {
         for pass in 1..=MAX_PROPAGATION_PASSES {
             let mut changed = false;
-            for group in &groups {
-                for &i in group {
-                    let value = self.get(self.connections[i].from)?;
-                    if last[i] != Some(value) {
-                        self.set(self.connections[i].to, value)?;
-                        last[i] = Some(value);
-                        changed = true;
-                    }
-                }
+            for (receiver, incoming) in schedule {
+                let values = self.read_sources(incoming)?;
+                changed |= self.write_inputs(*receiver, incoming, &values, last)?;
             }
             if !changed {
                 return Ok(pass);
@@ -168,15 +240,30 @@ impl<'a> Master<'a> {
     }
 
     /// Jacobi: every connected output read first, then every input set.
-    fn propagate_once(&mut self, last: &mut [Option<f64>]) -> Result<(), String> {
-        let values: Vec<f64> = (0..self.connections.len())
-            .map(|i| self.get(self.connections[i].from))
-            .collect::<Result<_, _>>()?;
-        for (i, value) in values.into_iter().enumerate() {
-            self.set(self.connections[i].to, value)?;
-            last[i] = Some(value);
+    fn propagate_once(
+        &mut self,
+        schedule: &[(usize, Vec<usize>)],
+        last: &mut [Option<f64>],
+    ) -> Result<(), String> {
+        let all: Vec<usize> = (0..self.connections.len()).collect();
+        let values = self.read_sources(&all)?;
+        for (receiver, incoming) in schedule {
+            let mine: Vec<f64> = incoming.iter().map(|&i| values[i]).collect();
+            self.write_inputs(*receiver, incoming, &mine, last)?;
         }
         Ok(())
+    }
+
+    /// Moves what the FMUs logged into the results (the FMUs' buffers stay small).
+    fn collect_log(&mut self, t: f64, results: &mut Results) {
+        for c in &self.components {
+            for r in c.slave.take_log() {
+                results.log.push(format!(
+                    "t = {t} s {} [{:?}/{}]: {}",
+                    c.name, r.status, r.category, r.message
+                ));
+            }
+        }
     }
 
     fn record(&mut self, t: f64, results: &mut Results) -> Result<(), String> {
@@ -185,10 +272,23 @@ impl<'a> Master<'a> {
         for e in &self.externals {
             row.push((e.signal)(t));
         }
-        for i in 0..self.probes.len() {
-            let p = &self.probes[i];
-            row.push(self.get((p.component, p.value_reference))?);
+        let mut values = vec![0.0; self.probes.len()];
+        for c in 0..self.components.len() {
+            let picked: Vec<usize> = (0..self.probes.len())
+                .filter(|&i| self.probes[i].component == c)
+                .collect();
+            if picked.is_empty() {
+                continue;
+            }
+            let vrs: Vec<u32> = picked
+                .iter()
+                .map(|&i| self.probes[i].value_reference)
+                .collect();
+            for (i, v) in picked.into_iter().zip(self.get_many(c, &vrs)?) {
+                values[i] = v;
+            }
         }
+        row.extend(values);
         results.rows.push(row);
         Ok(())
     }
@@ -202,9 +302,12 @@ impl<'a> Master<'a> {
                 .chain(self.probes.iter().map(|p| p.name.clone()))
                 .collect(),
             rows: Vec::new(),
+            log: Vec::new(),
         };
         let mut time = setup.start;
-        match self.run_inner(setup, &mut results, &mut time) {
+        let outcome = self.run_inner(setup, &mut results, &mut time);
+        self.collect_log(time, &mut results);
+        match outcome {
             Ok(()) => Ok(results),
             Err(message) => Err(Failure {
                 time,
@@ -228,6 +331,7 @@ impl<'a> Master<'a> {
                 "a run needs step > 0 and stop > start (step {step}, start {start}, stop {stop})"
             ));
         }
+        self.collect_log(start, results);
         for c in &mut self.components {
             c.slave
                 .setup_experiment(None, start, Some(stop))
@@ -236,10 +340,11 @@ impl<'a> Master<'a> {
                 .enter_initialization_mode()
                 .map_err(|e| call_error(&c.name, e))?;
         }
+        let schedule = self.schedule();
         let mut last = vec![None; self.connections.len()];
         self.set_externals(start)?;
         // Initialisation always iterates: that is where algebraic dependencies settle.
-        self.propagate_to_fixed_point(&mut last)?;
+        self.propagate_to_fixed_point(&schedule, &mut last)?;
         for c in &mut self.components {
             c.slave
                 .exit_initialization_mode()
@@ -257,9 +362,9 @@ impl<'a> Master<'a> {
             self.set_externals(t)?;
             match setup.algorithm {
                 Algorithm::GaussSeidel => {
-                    self.propagate_to_fixed_point(&mut last)?;
+                    self.propagate_to_fixed_point(&schedule, &mut last)?;
                 }
-                Algorithm::Jacobi => self.propagate_once(&mut last)?,
+                Algorithm::Jacobi => self.propagate_once(&schedule, &mut last)?,
             }
             self.record(t, results)?;
             if t >= stop {
@@ -271,6 +376,7 @@ impl<'a> Master<'a> {
             for c in &mut self.components {
                 c.slave.do_step(t, h).map_err(|e| call_error(&c.name, e))?;
             }
+            self.collect_log(next, results);
             k += 1;
         }
         for c in &mut self.components {

@@ -70,6 +70,28 @@ fn set_parameters(
     Ok(())
 }
 
+/// Whether the output `name` depends directly on an input, as the ModelStructure declares
+/// (no declaration, or no dependencies attribute, counts as yes).
+pub fn feeds_through(fmu: &Fmu, name: &str) -> bool {
+    let md = &fmu.description;
+    let Some(index) = md.variables().iter().position(|v| v.name == name) else {
+        return true;
+    };
+    let declared = md
+        .model_structure
+        .outputs
+        .as_ref()
+        .and_then(|o| o.unknowns.iter().find(|u| u.index == index + 1));
+    match declared.and_then(|u| u.dependency_indices()) {
+        Some(Ok(deps)) => deps.iter().any(|&d| {
+            md.variables()
+                .get(d.wrapping_sub(1))
+                .is_some_and(|v| v.causality == Causality::Input)
+        }),
+        _ => true,
+    }
+}
+
 fn component_index(names: &[&str], component: &str, context: &str) -> Result<usize, String> {
     names
         .iter()
@@ -138,6 +160,22 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
         let mut slave = fmu
             .instantiate(name, true)
             .map_err(|e| fail(e.to_string()))?;
+        // Everything but the per-call trace, which would cost more than the step itself.
+        let categories: Vec<String> = fmu
+            .description
+            .log_category_names()
+            .into_iter()
+            .filter(|c| c != "logCalls" && c != "logAll")
+            .collect();
+        if !categories.is_empty() {
+            // all off, then the wanted ones on: right whether an FMU reads a list as "only
+            // these" or as "these too"
+            let names: Vec<&str> = categories.iter().map(String::as_str).collect();
+            slave
+                .set_debug_logging(false, &[])
+                .and_then(|_| slave.set_debug_logging(true, &names))
+                .map_err(|e| fail(e.to_string()))?;
+        }
         let mut params = if *name == PLANT {
             scenario.parameters.plant.clone()
         } else {
@@ -177,6 +215,7 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
                     connections.push(Connection {
                         from: (from, v.value_reference),
                         to: (to, target.value_reference),
+                        feedthrough: feeds_through(source, &input),
                         label: format!("{}:{input} -> {}:{input}", names[from], names[to]),
                     });
                 }
@@ -201,9 +240,11 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
             return Err(fail(from.err().or(to.err()).unwrap_or_default()));
         };
         connections.retain(|existing| existing.to != to);
+        let output = c.from.split_once(':').map(|p| p.1).unwrap_or_default();
         connections.push(Connection {
             from,
             to,
+            feedthrough: feeds_through(fmus[from.0], output),
             label: format!("{} -> {}", c.from, c.to),
         });
     }
@@ -249,9 +290,11 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
                         "{ctx} = \"{qualified}\": no component has this output"
                     )))
                 }
-                _ => return Err(fail(format!(
+                _ => {
+                    return Err(fail(format!(
                     "{ctx} = \"{qualified}\": ambiguous, write component:{qualified} ({owners:?})"
-                ))),
+                )))
+                }
             }
         };
         if !active && qualified.starts_with(CONTROLLER) {

@@ -404,4 +404,5 @@ impl Model for FuzzySmc {
     }
 }
 
+#[cfg(feature = "fmi-exports")]
 fmi2_export::export_fmi2_cosimulation!(FuzzySmc);

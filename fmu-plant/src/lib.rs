@@ -236,4 +236,5 @@ impl Model for QuarterCar {
     }
 }
 
+#[cfg(feature = "fmi-exports")]
 fmi2_export::export_fmi2_cosimulation!(QuarterCar);

@@ -1,0 +1,127 @@
+//! paper-bump closed loop (10 s, 1 ms, tuned), two ways in one process:
+//! - direct: the two models called in-process through their `Model` trait, no FMI boundary;
+//! - master: the Rust master on the packaged FMUs (dlopen, C ABI, logging shim).
+//!
+//! `scripts/bench` runs this and the fmpy loop side by side and prints the ratios.
+//! Run alone: cargo bench --bench closed_loop
+
+use active_suspension::road::RoadSpec;
+use active_suspension::scenario::Scenario;
+use fmi2_export::{Experiment, InputDerivatives, Model, ModelLog, Step};
+use std::time::Instant;
+
+const REPEATS: usize = 5;
+
+fn direct(stop: f64, h: f64) -> (f64, f64) {
+    let road = RoadSpec::PaperBump { a0: 0.02, b0: 0.3 }.build();
+    let experiment = Experiment {
+        start_time: 0.0,
+        stop_time: Some(stop),
+        tolerance: None,
+    };
+    let mut log = ModelLog::default();
+    let mut pv = fmu_plant::Variables::default();
+    let mut plant = fmu_plant::QuarterCar::new();
+    plant
+        .initialize(&mut pv, &experiment, &mut log)
+        .expect("plant initialises");
+    let mut cv = fmu_controller::Variables::default();
+    let mut controller = fmu_controller::FuzzySmc::new();
+    controller
+        .initialize(&mut cv, &experiment, &mut log)
+        .expect("controller initialises");
+    let derivatives = InputDerivatives::default();
+    let n = (stop / h).round() as usize;
+    let mut sum_sq = 0.0;
+    let started = Instant::now();
+    for k in 0..=n {
+        let t = k as f64 * h;
+        pv.inputs.road_elevation = road.elevation(t);
+        plant.update_outputs(&mut pv);
+        let y = &pv.outputs;
+        let i = &mut cv.inputs;
+        (
+            i.body_position,
+            i.wheel_position,
+            i.body_velocity,
+            i.wheel_velocity,
+            i.actuator_pressure,
+            i.valve_position,
+        ) = (
+            y.body_position,
+            y.wheel_position,
+            y.body_velocity,
+            y.wheel_velocity,
+            y.actuator_pressure,
+            y.valve_position,
+        );
+        controller.update_outputs(&mut cv);
+        pv.inputs.valve_current = cv.outputs.valve_current;
+        if k > 0 {
+            sum_sq += pv.outputs.body_acceleration.powi(2);
+        }
+        if k == n {
+            break;
+        }
+        let step = Step {
+            time: t,
+            size: h,
+            input_derivatives: &derivatives,
+        };
+        controller
+            .do_step(&mut cv, &step, &mut log)
+            .expect("controller steps");
+        plant
+            .do_step(&mut pv, &step, &mut log)
+            .expect("plant steps");
+        log.drain().for_each(drop);
+    }
+    (started.elapsed().as_secs_f64(), (sum_sq / n as f64).sqrt())
+}
+
+fn master(scenario: &Scenario) -> (f64, f64) {
+    let started = Instant::now();
+    let results = active_suspension::system::run_scenario(scenario, true).expect("the master runs");
+    let seconds = started.elapsed().as_secs_f64();
+    let acc = results.column("plant:body.acceleration").expect("recorded");
+    let rms = (acc[1..].iter().map(|a| a * a).sum::<f64>() / (acc.len() - 1) as f64).sqrt();
+    (seconds, rms)
+}
+
+fn best(runs: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
+    runs.fold((f64::INFINITY, 0.0), |(s, _), (t, r)| (s.min(t), r))
+}
+
+fn main() {
+    let path = active_suspension::scenario::find("paper-bump").expect("scenario");
+    let mut scenario = Scenario::load(&path).expect("scenario loads");
+    scenario.record = vec!["plant:body.acceleration".into()];
+    let (stop, h) = (scenario.duration, scenario.step);
+    let steps = (stop / h).round();
+    // interleaved repeats, best of each: the two share the machine's noise
+    let mut d = Vec::new();
+    let mut m = Vec::new();
+    for _ in 0..REPEATS {
+        d.push(direct(stop, h));
+        m.push(master(&scenario));
+    }
+    let (direct_s, direct_rms) = best(d.into_iter());
+    let (master_s, master_rms) = best(m.into_iter());
+    println!("paper-bump closed loop, {stop} s at {h} s ({steps} communication steps), best of {REPEATS}");
+    println!(
+        "{:<34} {:>10} {:>12} {:>14} {:>10}",
+        "path", "wall [s]", "us / step", "real-time x", "RMS acc"
+    );
+    for (label, s, rms) in [
+        ("direct in-process (no FMI)", direct_s, direct_rms),
+        ("Rust master (FMUs via C ABI)", master_s, master_rms),
+    ] {
+        println!(
+            "{label:<34} {s:>10.4} {:>12.2} {:>14.1} {rms:>10.5}",
+            s / steps * 1e6,
+            stop / s
+        );
+    }
+    println!("master / direct = {:.3}", master_s / direct_s);
+    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}}}");
+}
