@@ -252,3 +252,19 @@ def test_fine_communication_step(suspension, tmp_path):
     for key in ("rms_body_acceleration", "wk_rms_body_acceleration", "rms_tyre_deflection"):
         rel = abs(coarse["active"][key] / fine["active"][key] - 1)
         assert rel < 5e-3, (key, rel)
+
+
+def test_master_stops_cleanly_when_an_fmu_fails(suspension, oscillator_fmu, tmp_path):
+    """An FMU that answers Discard mid-run: the master stops, names the time and the FMU's
+    message, keeps the rows up to the fault, and exits non-zero."""
+    out = tmp_path / "osc.csv"
+    res = run_master(suspension, ["simulate", str(oscillator_fmu), "--stop", "5", "--step", "0.01",
+                                  "--set", "fail_at=2.5", "--output", str(out)], REPO)
+    assert res.returncode != 0
+    assert "t = 2.5" in res.stderr and "Discard" in res.stderr and "injected fault" in res.stderr, res.stderr
+    rows = read_csv(out)
+    assert rows["time"][-1] == pytest.approx(2.5) and len(rows["time"]) == 251
+    exact = oscillator_exact(rows["time"], 1.0, 0.4, 39.47841760435743, 1.0, 0.0)
+    assert np.max(np.abs(rows["x"] - exact)) < 1e-9
+    report(f"injected Discard: exit {res.returncode}, {len(rows['time'])} rows kept; "
+           f"{res.stderr.strip().splitlines()[-1]}")

@@ -13,6 +13,7 @@
     <ScalarVariable name="k" valueReference="12" causality="parameter" variability="fixed"><Real start="39.47841760435743"/></ScalarVariable>
     <ScalarVariable name="x0" valueReference="13" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>
     <ScalarVariable name="v0" valueReference="14" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="fail_at" valueReference="15" causality="parameter" variability="fixed" description="a step past this time answers fmi2Discard (fault injection)"><Real start="1e300"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

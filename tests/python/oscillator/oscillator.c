@@ -1,6 +1,6 @@
 /* A small third-party-style FMI 2.0 Co-Simulation FMU, written against the standard's C
  * headers only: the damped oscillator  m x'' + c x' + k x = f(t),  input f [N], outputs x [m]
- * and v [m/s], parameters m, c, k, x0, v0. Each communication step is integrated with
+ * and v [m/s], parameters m, c, k, x0, v0, and fail_at (a step past it answers fmi2Discard). Each communication step is integrated with
  * classical RK4 in `substeps` equal parts, f held. The project's tests use it to check that
  * the Rust master runs an FMU it did not come with. */
 #include <stdlib.h>
@@ -8,13 +8,13 @@
 #include <stdio.h>
 #include "fmi2Functions.h"
 
-enum { VR_F = 0, VR_X = 1, VR_V = 2, VR_M = 10, VR_C = 11, VR_K = 12, VR_X0 = 13, VR_V0 = 14 };
+enum { VR_F = 0, VR_X = 1, VR_V = 2, VR_M = 10, VR_C = 11, VR_K = 12, VR_X0 = 13, VR_V0 = 14, VR_FAIL = 15 };
 #define SUBSTEPS 200
 
 typedef struct {
     fmi2CallbackFunctions cb;
     fmi2String name;
-    double f, x, v, m, c, k, x0, v0, time;
+    double f, x, v, m, c, k, x0, v0, fail_at, time;
     int initialised;
 } Osc;
 
@@ -39,7 +39,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     if (!o) return NULL;
     o->cb = *cb;
     o->name = name;
-    o->m = 1.0; o->c = 0.4; o->k = 39.47841760435743; o->x0 = 1.0; o->v0 = 0.0;
+    o->m = 1.0; o->c = 0.4; o->k = 39.47841760435743; o->x0 = 1.0; o->v0 = 0.0; o->fail_at = 1e300;
     return o;
 }
 
@@ -80,6 +80,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         case VR_K: value[i] = o->k; break;
         case VR_X0: value[i] = o->x0; break;
         case VR_V0: value[i] = o->v0; break;
+        case VR_FAIL: value[i] = o->fail_at; break;
         default: log_error(o, "unknown value reference"); return fmi2Error;
         }
     }
@@ -96,6 +97,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
         case VR_K: o->k = value[i]; break;
         case VR_X0: o->x0 = value[i]; break;
         case VR_V0: o->v0 = value[i]; break;
+        case VR_FAIL: o->fail_at = value[i]; break;
         default: log_error(o, "value reference not settable"); return fmi2Error;
         }
     }
@@ -106,6 +108,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_pr
     Osc *o = c;
     (void)no_prior;
     if (!(h > 0)) { log_error(o, "step size must be positive"); return fmi2Error; }
+    if (t + h > o->fail_at) {
+        /* a fault on request, to test how a master handles an FMU that cannot go on */
+        if (o->cb.logger) o->cb.logger(o->cb.componentEnvironment, o->name, fmi2Discard, "logStatusDiscard", "injected fault: cannot step past t = %g", o->fail_at);
+        return fmi2Discard;
+    }
     double dt = h / SUBSTEPS;
     for (int i = 0; i < SUBSTEPS; i++) {
         double k1x, k1v, k2x, k2v, k3x, k3v, k4x, k4v;
