@@ -41,6 +41,9 @@ pub trait SqrtDampedSystem {
     fn sqrt_direction(&self) -> State;
 }
 
+/// Internal steps one communication step may take (about 5 s of work).
+pub const MAX_INTERNAL_STEPS: u64 = 1_000_000;
+
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tolerances {
     pub relative: f64,
@@ -119,9 +122,21 @@ impl Sdirk3 {
                 ));
             }
             steps_taken += 1;
-            if steps_taken > 10_000_000 {
+            // A communication step far longer than the dynamics allow (a random call sequence
+            // asked for 1e300 s) would otherwise keep the caller waiting for minutes: give up
+            // as soon as the pace so far says the budget cannot be met.
+            if steps_taken % 256 == 0 {
+                let pace = (t - t0) / steps_taken as f64;
+                let needed = steps_taken as f64 + (t1 - t) / pace.max(f64::MIN_POSITIVE);
+                if needed > MAX_INTERNAL_STEPS as f64 {
+                    return Err(format!(
+                        "a communication step of {span:e} s would take about {needed:.1e} internal steps at the pace so far (at most {MAX_INTERNAL_STEPS:e} are allowed): use shorter communication steps"
+                    ));
+                }
+            }
+            if steps_taken > MAX_INTERNAL_STEPS {
                 return Err(format!(
-                    "more than 10^7 internal steps for a communication step of {span} s"
+                    "more than {MAX_INTERNAL_STEPS:e} internal steps for a communication step of {span} s"
                 ));
             }
             match self.attempt(system, t, &x, h, tol) {
