@@ -125,7 +125,7 @@ impl Sdirk3 {
             // A communication step far longer than the dynamics allow (a random call sequence
             // asked for 1e300 s) would otherwise keep the caller waiting for minutes: give up
             // as soon as the pace so far says the budget cannot be met.
-            if steps_taken % 256 == 0 {
+            if steps_taken.is_multiple_of(256) {
                 let pace = (t - t0) / steps_taken as f64;
                 let needed = steps_taken as f64 + (t1 - t) / pace.max(f64::MIN_POSITIVE);
                 if needed > MAX_INTERNAL_STEPS as f64 {
