@@ -3,6 +3,7 @@
 
 mod common;
 
+use active_suspension::import::Fmu;
 use common::*;
 
 const OUTPUTS: &[&str] = &[
@@ -152,5 +153,112 @@ fn threads_stepping_their_own_instances_match_a_serial_run() {
         })
         .collect();
     let parallel: Vec<_> = threads.into_iter().map(|t| t.join().unwrap()).collect();
+    assert_eq!(serial, parallel);
+}
+
+/// 1000 instances of each FMU alive in one process at once, each with its own parameters and
+/// inputs, stepped in an interleaved order; every one ends exactly where the same instance run
+/// alone ends. Then the controller's instances on 4 threads give the same bits as serially.
+#[test]
+fn a_thousand_instances_of_each_fmu_live_side_by_side() {
+    const N: usize = 1000;
+    const STEPS: usize = 20;
+    let plant = plant();
+    let controller = Fmu::load(&active_suspension::package::fmu_path("FuzzySmcController"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let road = vr(&plant, "road.elevation");
+    let body = vr(&plant, "body.position");
+    let x1 = vr(&controller, "body.position");
+    let u = vr(&controller, "valve.current");
+    let plant_alone = |k: usize| {
+        let mut s = initialized(
+            &plant,
+            "alone",
+            &[("hydraulic_scale", 0.5 + k as f64 * 1e-3)],
+            &[],
+        );
+        for step in 0..STEPS {
+            s.set_real(&[road], &[1e-3 * (k % 7) as f64]).unwrap();
+            s.do_step(step as f64 * 1e-3, 1e-3).unwrap();
+        }
+        let mut v = [0.0];
+        s.get_real(&[body], &mut v).unwrap();
+        v[0].to_bits()
+    };
+    let controller_alone = |fmu: &Fmu, k: usize| {
+        let mut s = initialized(fmu, "alone", &[], &[]);
+        for step in 0..STEPS {
+            s.set_real(&[x1], &[1e-4 * k as f64 * (step as f64).cos()])
+                .unwrap();
+            s.do_step(step as f64 * 1e-3, 1e-3).unwrap();
+        }
+        let mut v = [0.0];
+        s.get_real(&[u], &mut v).unwrap();
+        v[0].to_bits()
+    };
+    let mut plants: Vec<_> = (0..N)
+        .map(|k| {
+            initialized(
+                &plant,
+                &format!("p{k}"),
+                &[("hydraulic_scale", 0.5 + k as f64 * 1e-3)],
+                &[],
+            )
+        })
+        .collect();
+    let mut controllers: Vec<_> = (0..N)
+        .map(|k| initialized(&controller, &format!("c{k}"), &[], &[]))
+        .collect();
+    for step in 0..STEPS {
+        // a different interleaving at every step
+        for j in 0..N {
+            let k = (j * 7919 + step * 31) % N;
+            plants[k]
+                .set_real(&[road], &[1e-3 * (k % 7) as f64])
+                .unwrap();
+            plants[k].do_step(step as f64 * 1e-3, 1e-3).unwrap();
+            controllers[k]
+                .set_real(&[x1], &[1e-4 * k as f64 * (step as f64).cos()])
+                .unwrap();
+            controllers[k].do_step(step as f64 * 1e-3, 1e-3).unwrap();
+        }
+    }
+    for k in [0, 1, 499, 998, 999] {
+        let mut v = [0.0];
+        plants[k].get_real(&[body], &mut v).unwrap();
+        assert_eq!(v[0].to_bits(), plant_alone(k), "plant instance {k}");
+        controllers[k].get_real(&[u], &mut v).unwrap();
+        assert_eq!(
+            v[0].to_bits(),
+            controller_alone(&controller, k),
+            "controller instance {k}"
+        );
+    }
+    drop(plants);
+    drop(controllers);
+
+    let controller = std::sync::Arc::new(controller);
+    let serial: Vec<u64> = (0..4)
+        .map(|k| controller_alone(&controller, k * 100))
+        .collect();
+    let threads: Vec<_> = (0..4)
+        .map(|k| {
+            let fmu = controller.clone();
+            std::thread::spawn(move || {
+                let mut s = initialized(&fmu, "thread", &[], &[]);
+                let x1 = vr(&fmu, "body.position");
+                let u = vr(&fmu, "valve.current");
+                for step in 0..STEPS {
+                    s.set_real(&[x1], &[1e-4 * (k * 100) as f64 * (step as f64).cos()])
+                        .unwrap();
+                    s.do_step(step as f64 * 1e-3, 1e-3).unwrap();
+                }
+                let mut v = [0.0];
+                s.get_real(&[u], &mut v).unwrap();
+                v[0].to_bits()
+            })
+        })
+        .collect();
+    let parallel: Vec<u64> = threads.into_iter().map(|t| t.join().unwrap()).collect();
     assert_eq!(serial, parallel);
 }
