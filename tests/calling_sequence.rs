@@ -1,10 +1,11 @@
-//! Every exported function of the plant FMU, called through the C ABI in every state an
+//! Every exported function of both FMUs, called through the C ABI in every state an
 //! instance can reach, against the table of FMI 2.0 section 4.2.4 (transcribed below from the
 //! standard, not taken from the FMU's code). A call the table forbids must answer fmi2Error
 //! with a logged message and leave the instance's state exactly as it was.
 //!
 //! Reachable through the C ABI: Instantiated, InitializationMode, StepComplete, StepFailed
-//! (a step the integrator cannot complete), Terminated. StepInProgress and StepCanceled do not
+//! (a step the plant's integrator cannot complete; the controller's step is solved in closed
+//! form and never fails, so it has no StepFailed), Terminated. StepInProgress and StepCanceled do not
 //! exist for a synchronous FMU; Error and Fatal are reached only by internal faults, which
 //! the layer's own tests provoke with a model that panics (fmi2-export/src/tests.rs).
 
@@ -42,9 +43,63 @@ enum Allowed {
     Discard,
 }
 
+/// One FMU under test: the variables the drivers use and what it declares.
+struct Subject {
+    fmu: Fmu,
+    /// a Real input
+    input: &'static str,
+    /// a Boolean parameter that may be set before initialisation
+    boolean: &'static str,
+    /// a Real output
+    output: &'static str,
+    /// canInterpolateInputs
+    input_derivatives: bool,
+    /// how to make a step fail, where one can
+    fail_a_step: Option<fn(&Subject, &mut Slave)>,
+}
+
+fn subjects() -> Vec<Subject> {
+    vec![
+        Subject {
+            fmu: plant(),
+            input: "road.elevation",
+            boolean: "actuator_enabled",
+            output: "body.position",
+            input_derivatives: true,
+            fail_a_step: Some(|subject, s| {
+                // A road 1e300 m high cannot be integrated: the step is discarded.
+                s.set_real(&[vr(&subject.fmu, "road.elevation")], &[1e300])
+                    .unwrap();
+                let err = s
+                    .do_step(1e-3, 1e-3)
+                    .expect_err("an absurd road must fail the step");
+                assert!(err.to_string().contains("Discard"), "{err}");
+            }),
+        },
+        Subject {
+            fmu: Fmu::load(&active_suspension::package::fmu_path("FuzzySmcController"))
+                .unwrap_or_else(|e| panic!("{e}")),
+            input: "body.position",
+            boolean: "command_override.enabled",
+            output: "valve.current",
+            input_derivatives: false,
+            fail_a_step: None,
+        },
+    ]
+}
+
+impl Subject {
+    fn states(&self) -> Vec<State> {
+        STATES
+            .into_iter()
+            .filter(|s| *s != State::StepFailed || self.fail_a_step.is_some())
+            .collect()
+    }
+}
+
 /// (function, states where FMI 2.0 allows it, result when allowed). Columns of the standard's
 /// table: instantiated, initializationMode, stepComplete, stepFailed, terminated.
-fn table() -> Vec<(&'static str, Vec<State>, Allowed)> {
+fn table(subject: &Subject) -> Vec<(&'static str, Vec<State>, Allowed)> {
     use State::*;
     let all = STATES.to_vec();
     let after_init = vec![InitializationMode, StepComplete, StepFailed, Terminated];
@@ -102,7 +157,11 @@ fn table() -> Vec<(&'static str, Vec<State>, Allowed)> {
         (
             "fmi2SetRealInputDerivatives",
             vec![Instantiated, InitializationMode, StepComplete],
-            Allowed::Ok,
+            if subject.input_derivatives {
+                Allowed::Ok
+            } else {
+                Allowed::NotProvided
+            },
         ),
         (
             "fmi2GetRealOutputDerivatives",
@@ -119,7 +178,8 @@ fn table() -> Vec<(&'static str, Vec<State>, Allowed)> {
     ]
 }
 
-fn drive_to(fmu: &Fmu, state: State) -> Slave {
+fn drive_to(subject: &Subject, state: State) -> Slave {
+    let fmu = &subject.fmu;
     let mut s = fmu.instantiate("table", false).unwrap();
     if state == State::Instantiated {
         return s;
@@ -130,16 +190,14 @@ fn drive_to(fmu: &Fmu, state: State) -> Slave {
         return s;
     }
     s.exit_initialization_mode().unwrap();
-    s.set_real(&[vr(fmu, "road.elevation")], &[0.01]).unwrap();
+    s.set_real(&[vr(fmu, subject.input)], &[0.01]).unwrap();
     s.do_step(0.0, 1e-3).unwrap();
     match state {
         State::StepFailed => {
-            // A road 1e300 m high cannot be integrated: the step is discarded.
-            s.set_real(&[vr(fmu, "road.elevation")], &[1e300]).unwrap();
-            let err = s
-                .do_step(1e-3, 1e-3)
-                .expect_err("an absurd road must fail the step");
-            assert!(err.to_string().contains("Discard"), "{err}");
+            let fail = subject
+                .fail_a_step
+                .expect("StepFailed is only asked of FMUs that can fail a step");
+            fail(subject, &mut s);
         }
         State::Terminated => {
             s.terminate().unwrap();
@@ -150,10 +208,11 @@ fn drive_to(fmu: &Fmu, state: State) -> Slave {
 }
 
 /// Calls `function` with valid arguments; returns its status.
-fn call(fmu: &Fmu, s: &mut Slave, function: &str) -> Fmi2Status {
-    let road = vr(fmu, "road.elevation");
-    let enabled = vr(fmu, "actuator_enabled");
-    let output = vr(fmu, "body.position");
+fn call(subject: &Subject, s: &mut Slave, function: &str) -> Fmi2Status {
+    let fmu = &subject.fmu;
+    let road = vr(fmu, subject.input);
+    let enabled = vr(fmu, subject.boolean);
+    let output = vr(fmu, subject.output);
     // States for Set/Free/Serialize are taken first, where the table allows it everywhere.
     let mut own_state: Fmi2FmuState = std::ptr::null_mut();
     let mut serialized: Vec<u8> = Vec::new();
@@ -274,84 +333,94 @@ fn state_changing(function: &str) -> bool {
 
 #[test]
 fn every_function_in_every_reachable_state_answers_as_the_standard_allows() {
-    let fmu = plant();
     let mut checked = 0;
-    for (function, allowed_in, when_allowed) in table() {
-        for state in STATES {
-            let mut s = drive_to(&fmu, state);
-            let before = snapshot(&mut s);
-            s.take_log();
-            let status = call(&fmu, &mut s, function);
-            let log = s.take_log();
-            let allowed = allowed_in.contains(&state);
-            let context = format!("{function} in {state:?}: status {status}, log {log:?}");
-            if allowed {
-                match when_allowed {
-                    Allowed::Ok => {
-                        assert!(status == FMI2_OK || status == FMI2_WARNING, "{context}")
+    for subject in subjects() {
+        for (function, allowed_in, when_allowed) in table(&subject) {
+            for state in subject.states() {
+                let mut s = drive_to(&subject, state);
+                let before = snapshot(&mut s);
+                s.take_log();
+                let status = call(&subject, &mut s, function);
+                let log = s.take_log();
+                let allowed = allowed_in.contains(&state);
+                let context = format!(
+                    "{}: {function} in {state:?}: status {status}, log {log:?}",
+                    subject.fmu.model_name()
+                );
+                if allowed {
+                    match when_allowed {
+                        Allowed::Ok => {
+                            assert!(status == FMI2_OK || status == FMI2_WARNING, "{context}")
+                        }
+                        Allowed::Discard => assert_eq!(status, FMI2_DISCARD, "{context}"),
+                        Allowed::NotProvided => {
+                            assert_eq!(status, FMI2_ERROR, "{context}");
+                            assert!(
+                                log.iter().any(|r| r.message.contains("declares")),
+                                "{context}"
+                            );
+                        }
                     }
-                    Allowed::Discard => assert_eq!(status, FMI2_DISCARD, "{context}"),
-                    Allowed::NotProvided => {
-                        assert_eq!(status, FMI2_ERROR, "{context}");
-                        assert!(
-                            log.iter().any(|r| r.message.contains("declares")),
-                            "{context}"
-                        );
-                    }
+                } else {
+                    assert_eq!(status, FMI2_ERROR, "{context}");
+                    assert!(
+                        log.iter()
+                            .any(|r| r.message.contains(" in state ")
+                                && r.category == "logStatusError"),
+                        "{context}"
+                    );
                 }
-            } else {
-                assert_eq!(status, FMI2_ERROR, "{context}");
-                assert!(
-                    log.iter().any(|r| r.message.contains(" in state ") && r.category == "logStatusError"),
-                    "{context}"
-                );
+                if !allowed || !state_changing(function) {
+                    assert_eq!(
+                        before,
+                        snapshot(&mut s),
+                        "{context}: the instance's state changed"
+                    );
+                }
+                checked += 1;
             }
-            if !allowed || !state_changing(function) {
-                assert_eq!(
-                    before,
-                    snapshot(&mut s),
-                    "{context}: the instance's state changed"
-                );
-            }
-            checked += 1;
         }
     }
-    assert_eq!(checked, 30 * 5);
+    // plant: 30 functions x 5 states; controller: 30 x 4 (no StepFailed)
+    assert_eq!(checked, 30 * 5 + 30 * 4);
 }
 
 #[test]
 fn free_instance_is_accepted_in_every_reachable_state() {
-    let fmu = plant();
-    for state in STATES {
-        let s = drive_to(&fmu, state);
-        let (c, f) = s.raw();
-        // SAFETY: the component is live; it is freed exactly once here and `s` is forgotten
-        // so that its Drop does not free it again.
-        unsafe { (f.free_instance)(c) };
-        let log = s.take_log();
-        assert!(
-            log.iter().all(|r| r.category != "logStatusError"),
-            "{state:?}: {log:?}"
-        );
-        std::mem::forget(s);
+    for subject in subjects() {
+        for state in subject.states() {
+            let s = drive_to(&subject, state);
+            let (c, f) = s.raw();
+            // SAFETY: the component is live; it is freed exactly once here and `s` is forgotten
+            // so that its Drop does not free it again.
+            unsafe { (f.free_instance)(c) };
+            let log = s.take_log();
+            assert!(
+                log.iter().all(|r| r.category != "logStatusError"),
+                "{state:?}: {log:?}"
+            );
+            std::mem::forget(s);
+        }
     }
 }
 
 #[test]
 fn reset_returns_a_used_instance_to_a_fresh_one() {
-    let fmu = plant();
-    for state in STATES {
-        let mut s = drive_to(&fmu, state);
-        s.reset().unwrap();
-        let fresh = {
-            let mut f = fmu.instantiate("fresh", false).unwrap();
-            snapshot(&mut f)
-        };
-        assert_eq!(snapshot(&mut s), fresh, "after reset from {state:?}");
-        // and it runs again
-        s.setup_experiment(None, 0.0, None).unwrap();
-        s.enter_initialization_mode().unwrap();
-        s.exit_initialization_mode().unwrap();
-        s.do_step(0.0, 1e-3).unwrap();
+    for subject in subjects() {
+        let fmu = &subject.fmu;
+        for state in subject.states() {
+            let mut s = drive_to(&subject, state);
+            s.reset().unwrap();
+            let fresh = {
+                let mut f = fmu.instantiate("fresh", false).unwrap();
+                snapshot(&mut f)
+            };
+            assert_eq!(snapshot(&mut s), fresh, "after reset from {state:?}");
+            // and it runs again
+            s.setup_experiment(None, 0.0, None).unwrap();
+            s.enter_initialization_mode().unwrap();
+            s.exit_initialization_mode().unwrap();
+            s.do_step(0.0, 1e-3).unwrap();
+        }
     }
 }
