@@ -445,3 +445,86 @@ fn an_impossibly_long_step_is_discarded_with_advice() {
     s.free_state(restored).expect("frees");
     s.do_step(0.0, 1e-3).expect("steps normally again");
 }
+
+/// Serialized FMU states of both FMUs, damaged at random (bit flips, overwritten bytes,
+/// truncation, extension, random buffers): each is refused with fmi2Error, never read out of
+/// bounds, and the instance is unchanged and still restores its genuine state.
+#[test]
+fn damaged_serialized_states_are_refused() {
+    for (id, seed) in [("QuarterCarPlant", 11u64), ("FuzzySmcController", 12)] {
+        let fmu =
+            Fmu::load(&active_suspension::package::fmu_path(id)).unwrap_or_else(|e| panic!("{e}"));
+        let mut slave = fmu.instantiate("fuzz", true).expect("instantiates");
+        slave.setup_experiment(None, 0.0, None).expect("setup");
+        slave.enter_initialization_mode().expect("enter");
+        slave.exit_initialization_mode().expect("exit");
+        slave.do_step(0.0, 1e-3).expect("steps");
+        let genuine = snapshot(&mut slave);
+        let cell = std::cell::RefCell::new(slave);
+        let config = Config {
+            cases: 2000,
+            failure_persistence: None,
+            rng_algorithm: RngAlgorithm::ChaCha,
+            rng_seed: RngSeed::Fixed(seed),
+            ..Config::default()
+        };
+        let damage = prop_oneof![
+            (0..genuine.len() * 8).prop_map(Damage::FlipBit),
+            (0..genuine.len(), any::<u8>()).prop_map(|(i, b)| Damage::Overwrite(i, b)),
+            (0..genuine.len()).prop_map(Damage::Truncate),
+            proptest::collection::vec(any::<u8>(), 1..64).prop_map(Damage::Extend),
+            proptest::collection::vec(any::<u8>(), 0..512).prop_map(Damage::Random),
+        ];
+        let refused = std::cell::Cell::new(0u32);
+        let mut runner = TestRunner::new(config);
+        let result = runner.run(&damage, |d| {
+            let bytes = d.apply(&genuine);
+            if bytes == genuine {
+                return Ok(());
+            }
+            let mut s = cell.borrow_mut();
+            match s.deserialize_state(&bytes) {
+                Ok(state) => {
+                    let _ = s.free_state(state);
+                    Err(TestCaseError::fail(format!("{d:?} was accepted")))
+                }
+                Err(_) => {
+                    refused.set(refused.get() + 1);
+                    prop_assert_eq!(&snapshot(&mut s), &genuine);
+                    Ok(())
+                }
+            }
+        });
+        if let Err(e) = result {
+            panic!("{id}: {e}");
+        }
+        let mut s = cell.into_inner();
+        let restored = s.deserialize_state(&genuine).expect("the genuine state");
+        s.set_state(&restored).expect("restores");
+        s.free_state(restored).expect("frees");
+        println!("{id}: {} damaged serialized states refused", refused.get());
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Damage {
+    FlipBit(usize),
+    Overwrite(usize, u8),
+    Truncate(usize),
+    Extend(Vec<u8>),
+    Random(Vec<u8>),
+}
+
+impl Damage {
+    fn apply(&self, genuine: &[u8]) -> Vec<u8> {
+        let mut b = genuine.to_vec();
+        match self {
+            Damage::FlipBit(i) => b[i / 8] ^= 1 << (i % 8),
+            Damage::Overwrite(i, v) => b[*i] = *v,
+            Damage::Truncate(n) => b.truncate(*n),
+            Damage::Extend(extra) => b.extend_from_slice(extra),
+            Damage::Random(r) => b = r.clone(),
+        }
+        b
+    }
+}
