@@ -100,16 +100,24 @@ impl QuarterCar {
             }
             self.spool_at_stop = at_stop;
         }
-        let at_supply = physics.actuator_enabled && self.state[PRESSURE].abs() >= physics.p_s;
+        // The load pressure only approaches P_s (the valve's flow vanishes there), so "at the
+        // supply" means within 1 %; leaving needs 2 %, so that the message does not chatter.
+        let ratio = self.state[PRESSURE].abs() / physics.p_s;
+        let at_supply = physics.actuator_enabled
+            && if self.pressure_at_supply {
+                ratio >= 0.98
+            } else {
+                ratio >= 0.99
+            };
         if at_supply != self.pressure_at_supply {
             if at_supply {
                 log.warning(format!(
-                    "t = {time:.6} s: load pressure {:.4e} Pa has reached the supply pressure {:.4e} Pa",
+                    "t = {time:.6} s: load pressure {:.4e} Pa is within 1 % of the supply pressure {:.4e} Pa: the actuator force is at its limit",
                     self.state[PRESSURE], physics.p_s
                 ));
             } else {
                 log.event(format!(
-                    "t = {time:.6} s: load pressure back below the supply pressure"
+                    "t = {time:.6} s: load pressure back below 98 % of the supply pressure"
                 ));
             }
             self.pressure_at_supply = at_supply;
