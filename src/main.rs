@@ -204,7 +204,11 @@ fn run(
         None
     };
     let measures = |r: &Option<Results>| -> Result<Option<Measures>, String> {
-        r.as_ref().map(|r| Measures::of(r, &constants)).transpose()
+        // a run that stopped before its first step has nothing to measure
+        r.as_ref()
+            .filter(|r| r.rows.len() > 1)
+            .map(|r| Measures::of(r, &constants))
+            .transpose()
     };
     let report = Report::new(&scenario, measures(&active)?, measures(&passive)?);
     print!("{}", report.table());

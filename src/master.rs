@@ -101,7 +101,13 @@ pub struct Master<'a> {
 }
 
 fn call_error(component: &str, e: ImportError) -> String {
-    format!("{component}: {e}")
+    let message = e.to_string();
+    // The importer's errors start with the instance's name, usually the component's: say it once.
+    if message.starts_with(&format!("{component}: ")) {
+        message
+    } else {
+        format!("{component}: {message}")
+    }
 }
 
 impl<'a> Master<'a> {

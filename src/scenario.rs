@@ -117,6 +117,16 @@ impl Scenario {
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
         let mut scenario: Scenario =
             toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        // FMU paths in a scenario are relative to the scenario file, not to where it is run
+        let base = path.parent().unwrap_or(Path::new("."));
+        for fmu in [&mut scenario.fmus.plant, &mut scenario.fmus.controller]
+            .into_iter()
+            .flatten()
+        {
+            if fmu.is_relative() {
+                *fmu = base.join(&*fmu);
+            }
+        }
         if scenario.name.is_empty() {
             scenario.name = path
                 .file_stem()

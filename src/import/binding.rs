@@ -4,6 +4,15 @@ use fmi2_export::ffi::*;
 use std::ffi::c_char;
 use std::path::Path;
 
+/// libloading's message with the system's reason, which it keeps as the source ("dlopen
+/// failed: ...: invalid ELF header").
+fn with_source(e: &libloading::Error) -> String {
+    match std::error::Error::source(e) {
+        Some(source) => format!("{e}: {source}"),
+        None => e.to_string(),
+    }
+}
+
 macro_rules! functions {
     ($($field:ident : $symbol:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
         /// Every FMI 2.0 common and Co-Simulation function of one binary. The library stays
@@ -17,13 +26,13 @@ macro_rules! functions {
             pub fn load(binary: &Path) -> Result<Self, String> {
                 // SAFETY: loading runs the library's initialisers; an FMU binary is trusted
                 // to be a shared library built for this platform (that is what importing is).
-                let library = unsafe { libloading::Library::new(binary) }.map_err(|e| e.to_string())?;
+                let library = unsafe { libloading::Library::new(binary) }.map_err(|e| with_source(&e))?;
                 $(
                     // SAFETY: the symbol is declared with the signature of the FMI 2.0 headers.
                     let $field = unsafe {
                         *library
                             .get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(concat!($symbol, "\0").as_bytes())
-                            .map_err(|e| format!("missing FMI function {}: {e}", $symbol))?
+                            .map_err(|e| format!("missing FMI function {}: {}", $symbol, with_source(&e)))?
                     };
                 )*
                 Ok(Functions { $($field,)* _library: library })

@@ -121,38 +121,49 @@ impl Fmu {
             path: path.to_path_buf(),
             message: format!("no readable modelDescription.xml: {e}"),
         })?;
-        let description = ModelDescription::parse(&xml).map_err(|e| ImportError::Description {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
         let describe = |message: String| ImportError::Description {
             path: path.to_path_buf(),
             message,
         };
+        let wrong_version = |version: &str| {
+            describe(format!(
+                "fmiVersion is '{version}'; this master imports FMI 2.0"
+            ))
+        };
+        let description = match ModelDescription::parse(&xml) {
+            Ok(description) => description,
+            // A description of another FMI version fails the FMI 2.0 parse first (FMI 3.0 has
+            // no guid): name its version rather than the first missing field.
+            Err(e) => {
+                return Err(match declared_fmi_version(&xml) {
+                    Some(version) if version != "2.0" => wrong_version(&version),
+                    _ => describe(clip(e.to_string())),
+                })
+            }
+        };
         if description.fmi_version != "2.0" {
-            return Err(describe(format!(
-                "fmiVersion is '{}'; this master imports FMI 2.0",
-                description.fmi_version
-            )));
+            return Err(wrong_version(&description.fmi_version));
         }
         let cs = description.co_simulation.as_ref().ok_or_else(|| {
             describe("the FMU has no CoSimulation element (Model Exchange only); this master runs Co-Simulation FMUs".into())
         })?;
         let model_identifier = cs.model_identifier.clone();
-        let binary = root.join("binaries").join(platform_folder()).join(format!(
+        // Errors name the binary inside the FMU: the unpacked copy is gone by then.
+        let relative = Path::new("binaries").join(platform_folder()).join(format!(
             "{model_identifier}{}",
             std::env::consts::DLL_SUFFIX
         ));
+        let binary = root.join(&relative);
         if !binary.is_file() {
             return Err(ImportError::Binary {
                 path: path.to_path_buf(),
-                binary,
+                binary: relative,
                 message: format!("the FMU has no binary for {}", platform_folder()),
             });
         }
         let functions = Functions::load(&binary).map_err(|message| ImportError::Binary {
             path: path.to_path_buf(),
-            binary: binary.clone(),
+            binary: relative,
             message,
         })?;
         let resource_uri = format!("file://{}/resources", root.display());
@@ -214,6 +225,30 @@ pub fn platform_folder() -> &'static str {
         ("windows", "x86") => "win32",
         ("macos", _) => "darwin64",
         _ => "linux64",
+    }
+}
+
+/// The first 240 characters of a message: a parse error of a file that is not XML at all
+/// quotes the whole file.
+fn clip(message: String) -> String {
+    match message.char_indices().nth(240) {
+        Some((end, _)) => format!("{} ...", &message[..end]),
+        None => message,
+    }
+}
+
+/// The `fmiVersion` attribute of the root element, read without the typed model.
+fn declared_fmi_version(xml: &str) -> Option<String> {
+    let mut reader = quick_xml::Reader::from_str(xml);
+    loop {
+        match reader.read_event().ok()? {
+            quick_xml::events::Event::Start(e) | quick_xml::events::Event::Empty(e) => {
+                let attribute = e.try_get_attribute("fmiVersion").ok()??;
+                return Some(attribute.value.into_owned());
+            }
+            quick_xml::events::Event::Eof => return None,
+            _ => {}
+        }
     }
 }
 
