@@ -131,24 +131,25 @@ impl RoadSpec {
                 }
                 positive("speed", speed)
             }
+            // an obstacle met at `start`: its size, its length along the road, the speed
             RoadSpec::SmoothBump {
-                height,
+                height: size,
                 length,
                 speed,
                 start,
-            } => {
-                finite("height", height)?;
-                positive("length", length)?;
-                positive("speed", speed)?;
-                finite("start", start)
             }
-            RoadSpec::Pothole {
-                depth,
+            | RoadSpec::Pothole {
+                depth: size,
                 length,
                 speed,
                 start,
             } => {
-                finite("depth", depth)?;
+                let size_key = if matches!(self, RoadSpec::Pothole { .. }) {
+                    "depth"
+                } else {
+                    "height"
+                };
+                finite(size_key, size)?;
                 positive("length", length)?;
                 positive("speed", speed)?;
                 finite("start", start)
