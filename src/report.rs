@@ -143,6 +143,17 @@ const PANELS: &[Panel] = &[
     },
 ];
 
+/// A line in the figure: its legend label, the run, and its colour.
+pub struct Series<'a> {
+    pub label: &'a str,
+    pub results: &'a Results,
+    pub colour: RGBColor,
+}
+
+pub const PASSIVE_COLOUR: RGBColor = RGBColor(120, 120, 120);
+pub const ACTIVE_COLOUR: RGBColor = RGBColor(200, 30, 30);
+pub const SECOND_COLOUR: RGBColor = RGBColor(30, 80, 200);
+
 /// A 3 x 2 figure of the six panels, passive and active overlaid.
 pub fn plot(
     path: &Path,
@@ -150,6 +161,26 @@ pub fn plot(
     active: Option<&Results>,
     passive: Option<&Results>,
 ) -> Result<(), String> {
+    let mut series = Vec::new();
+    if let Some(results) = passive {
+        series.push(Series {
+            label: "passive",
+            results,
+            colour: PASSIVE_COLOUR,
+        });
+    }
+    if let Some(results) = active {
+        series.push(Series {
+            label: "active",
+            results,
+            colour: ACTIVE_COLOUR,
+        });
+    }
+    plot_series(path, title, &series)
+}
+
+/// The six panels with any number of runs overlaid, in the order given.
+pub fn plot_series(path: &Path, title: &str, runs: &[Series]) -> Result<(), String> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| "cannot load the embedded font".to_string())?;
     let root = BitMapBackend::new(path, (1400, 1200)).into_drawing_area();
@@ -159,8 +190,7 @@ pub fn plot(
         .titled(title, ("sans-serif", 26))
         .map_err(|e| fail(&e))?;
     let areas = root.split_evenly((3, 2));
-    let series = |r: Option<&Results>, panel: &Panel| -> Option<Vec<(f64, f64)>> {
-        let r = r?;
+    let series = |r: &Results, panel: &Panel| -> Option<Vec<(f64, f64)>> {
         let t = r.column("time")?;
         let y = r.column(panel.column)?;
         Some(
@@ -171,9 +201,11 @@ pub fn plot(
         )
     };
     for (area, panel) in areas.iter().zip(PANELS) {
-        let a = series(active, panel);
-        let p = series(passive, panel);
-        let all: Vec<(f64, f64)> = a.iter().chain(p.iter()).flatten().copied().collect();
+        let lines: Vec<(&Series, Vec<(f64, f64)>)> = runs
+            .iter()
+            .filter_map(|run| series(run.results, panel).map(|points| (run, points)))
+            .collect();
+        let all: Vec<(f64, f64)> = lines.iter().flat_map(|(_, p)| p.iter().copied()).collect();
         if all.is_empty() {
             continue;
         }
@@ -201,23 +233,13 @@ pub fn plot(
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| fail(&e))?;
-        if let Some(p) = p {
+        for (run, points) in lines {
+            let colour = run.colour;
             chart
-                .draw_series(LineSeries::new(p, RGBColor(120, 120, 120).stroke_width(2)))
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
                 .map_err(|e| fail(&e))?
-                .label("passive")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(120, 120, 120))
-                });
-        }
-        if let Some(a) = a {
-            chart
-                .draw_series(LineSeries::new(a, RGBColor(200, 30, 30).stroke_width(2)))
-                .map_err(|e| fail(&e))?
-                .label("active")
-                .legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(200, 30, 30))
-                });
+                .label(run.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
         }
         chart
             .configure_series_labels()
