@@ -8,4 +8,5 @@ pub mod package;
 pub mod report;
 pub mod road;
 pub mod scenario;
+pub mod sweep;
 pub mod system;

@@ -65,6 +65,32 @@ enum Command {
         #[arg(long, default_value = "docs/paper-report")]
         out: PathBuf,
     },
+    /// A grid of ISO 8608 roads x speeds x true hydraulic scales theta, run on all cores with
+    /// a progress bar; writes <out>/sweep.csv (one row per run, active beside passive) and
+    /// reports the speed-up over one core
+    Sweep {
+        /// base scenario (its duration, step, algorithm and parameters are kept)
+        #[arg(long, default_value = "iso8608-class-c")]
+        scenario: String,
+        #[arg(long, value_delimiter = ',', default_value = "A,B,C,D,E")]
+        classes: Vec<char>,
+        /// [m/s]
+        #[arg(long, value_delimiter = ',', default_value = "10,20,30")]
+        speeds: Vec<f64>,
+        #[arg(long, value_delimiter = ',', default_value = "0.5,1,2")]
+        thetas: Vec<f64>,
+        /// seconds per run, replacing the scenario's
+        #[arg(long)]
+        duration: Option<f64>,
+        /// threads (0: all cores)
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// also run the grid on one thread and report the measured speed-up
+        #[arg(long)]
+        measure_speedup: bool,
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+    },
     /// List the scenarios in scenarios/
     List,
     /// Build the FMU libraries (release) and write target/fmu/<model>.fmu
@@ -106,6 +132,27 @@ fn main() -> ExitCode {
             out,
         } => step_study(&scenario, &steps, &out),
         Command::PaperReport { out } => paper_report(&out),
+        Command::Sweep {
+            scenario,
+            classes,
+            speeds,
+            thetas,
+            duration,
+            jobs,
+            measure_speedup,
+            out,
+        } => sweep(
+            &scenario,
+            active_suspension::sweep::Grid {
+                classes,
+                speeds,
+                thetas,
+            },
+            duration,
+            jobs,
+            measure_speedup,
+            &out,
+        ),
         Command::List => list(),
         Command::Package => active_suspension::package::package_all().map(|paths| {
             for p in paths {
@@ -237,6 +284,97 @@ fn run(
     } else {
         Err(failures.join("\n"))
     }
+}
+
+fn sweep(
+    name: &str,
+    grid: active_suspension::sweep::Grid,
+    duration: Option<f64>,
+    jobs: usize,
+    measure_speedup: bool,
+    out: &Path,
+) -> Result<(), String> {
+    use active_suspension::sweep;
+    let path = scenario::find(name)?;
+    let mut base = Scenario::load(&path)?;
+    if let Some(d) = duration {
+        base.duration = d;
+    }
+    base.passive_baseline = false;
+    base.record = vec![];
+    for c in &grid.classes {
+        active_suspension::road::RoadSpec::Iso8608 {
+            class: *c,
+            speed: 10.0,
+            seed: 0,
+            harmonics: 1,
+            fade_in: 0.0,
+        }
+        .validate()?;
+    }
+    base.validate()?;
+    // package once up front, not from every thread
+    active_suspension::system::default_fmus()?;
+    let constants = plant_constants(&base)?;
+    let runs = grid.classes.len() * grid.speeds.len() * (grid.thetas.len() + 1);
+    let bar = indicatif::ProgressBar::new(runs as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40}] {pos}/{len} runs, {elapsed_precise} elapsed, eta {eta}",
+        )
+        .map_err(|e| e.to_string())?
+        .progress_chars("=> "),
+    );
+    bar.set_message(format!("sweep of {}", base.name));
+    let tick = || bar.inc(1);
+    let outcome = sweep::run(&base, &grid, &constants, jobs, &tick)?;
+    bar.finish();
+    let file = out.join("sweep.csv");
+    write_text(&file, &sweep::csv(&outcome.rows))?;
+    let busy: f64 = outcome.rows.iter().map(|r| r.seconds).sum();
+    let failed = outcome
+        .rows
+        .iter()
+        .filter(|r| r.active.is_err() || r.passive.is_err())
+        .count();
+    println!(
+        "{} points ({runs} runs of {} s) on {} threads: {:.2} s wall, {:.2} s of runs, parallel speed-up {:.2} (runs' time / wall); {failed} failed",
+        outcome.rows.len(),
+        base.duration,
+        outcome.threads,
+        outcome.wall_seconds,
+        busy,
+        busy / outcome.wall_seconds
+    );
+    println!(
+        "{:>5} {:>8} {:>6} {:>10} {:>10} {:>7}",
+        "class", "speed", "theta", "RMS act", "RMS pas", "ratio"
+    );
+    for r in &outcome.rows {
+        if let (Ok(a), Ok(p)) = (&r.active, &r.passive) {
+            println!(
+                "{:>5} {:>8.1} {:>6.2} {:>10.4} {:>10.4} {:>7.3}",
+                r.class,
+                r.speed,
+                r.theta,
+                a.rms_body_acceleration,
+                p.rms_body_acceleration,
+                a.rms_body_acceleration / p.rms_body_acceleration
+            );
+        }
+    }
+    if measure_speedup {
+        let serial = sweep::run(&base, &grid, &constants, 1, &|| {})?;
+        println!(
+            "one thread: {:.2} s wall; {} threads: {:.2} s wall; measured speed-up {:.2}",
+            serial.wall_seconds,
+            outcome.threads,
+            outcome.wall_seconds,
+            serial.wall_seconds / outcome.wall_seconds
+        );
+    }
+    println!("  written: {}", file.display());
+    Ok(())
 }
 
 fn paper_report(out: &Path) -> Result<(), String> {

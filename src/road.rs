@@ -25,6 +25,10 @@ pub enum RoadSpec {
         /// number of harmonics between 0.011 and 2.83 cycles/m
         #[serde(default = "default_harmonics")]
         harmonics: usize,
+        /// the profile rises from 0 over this many seconds (raised cosine), so that the car
+        /// does not start with its tyre compressed by r(0)
+        #[serde(default = "default_fade_in")]
+        fade_in: f64,
     },
     /// One (1 - cos) bump of `height` over `length` metres, met at `start` seconds.
     SmoothBump {
@@ -67,6 +71,9 @@ fn default_b0() -> f64 {
 fn default_harmonics() -> usize {
     1000
 }
+fn default_fade_in() -> f64 {
+    1.0
+}
 fn default_start() -> f64 {
     0.5
 }
@@ -90,6 +97,7 @@ pub enum Road {
         amplitudes: Vec<f64>,
         frequencies: Vec<f64>,
         phases: Vec<f64>,
+        fade_in: f64,
     },
 }
 
@@ -119,8 +127,14 @@ impl RoadSpec {
                 class,
                 speed,
                 harmonics,
+                fade_in,
                 ..
             } => {
+                if !(fade_in >= 0.0 && fade_in.is_finite()) {
+                    return Err(format!(
+                        "road.fade_in = {fade_in}: expected a non-negative number of seconds"
+                    ));
+                }
                 if iso8608_reference_psd(class).is_none() {
                     return Err(format!(
                         "road.class = '{class}': expected one of A, B, C, D, E, F, G, H"
@@ -179,6 +193,7 @@ impl RoadSpec {
                 speed,
                 seed,
                 harmonics,
+                fade_in,
             } => {
                 let g0 = iso8608_reference_psd(class).unwrap_or(0.0);
                 let (lo, hi) = ISO8608_BAND;
@@ -199,6 +214,7 @@ impl RoadSpec {
                     amplitudes,
                     frequencies,
                     phases,
+                    fade_in,
                 }
             }
             ref other => Road::Spec(other.clone()),
@@ -215,14 +231,23 @@ impl Road {
                 amplitudes,
                 frequencies,
                 phases,
+                fade_in,
             } => {
                 let x = speed * t;
-                amplitudes
+                let profile: f64 = amplitudes
                     .iter()
                     .zip(frequencies)
                     .zip(phases)
                     .map(|((a, n), phi)| a * (2.0 * PI * n * x + phi).cos())
-                    .sum()
+                    .sum();
+                let ramp = if t >= *fade_in {
+                    1.0
+                } else if t <= 0.0 {
+                    0.0
+                } else {
+                    0.5 * (1.0 - (PI * t / fade_in).cos())
+                };
+                ramp * profile
             }
             Road::Spec(spec) => match *spec {
                 RoadSpec::PaperBump { a0, b0 } => {
@@ -309,6 +334,7 @@ mod tests {
             speed: 20.0,
             seed: 3,
             harmonics: 2000,
+            fade_in: 1.0,
         };
         let road = spec.build();
         let Road::Harmonics { amplitudes, .. } = &road else {
@@ -324,5 +350,7 @@ mod tests {
         );
         let again = spec.build();
         assert_eq!(road.elevation(1.234), again.elevation(1.234));
+        // faded in: the car starts on a flat road
+        assert_eq!(road.elevation(0.0), 0.0);
     }
 }

@@ -1,0 +1,187 @@
+//! Sweeps: one scenario run over a grid (ISO 8608 class x speed x true hydraulic scale theta)
+//! on all cores, one row of measures per run.
+
+use crate::measures::{Measures, PlantConstants};
+use crate::road::RoadSpec;
+use crate::scenario::{ParameterValue, Scenario};
+use crate::system::run_scenario;
+use rayon::prelude::*;
+use std::time::Instant;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    pub classes: Vec<char>,
+    pub speeds: Vec<f64>,
+    pub thetas: Vec<f64>,
+}
+
+/// One grid point and what it gave.
+#[derive(Debug, Clone)]
+pub struct Row {
+    pub class: char,
+    pub speed: f64,
+    pub theta: f64,
+    pub active: Result<Measures, String>,
+    pub passive: Result<Measures, String>,
+    /// wall time of this point's runs [s]
+    pub seconds: f64,
+}
+
+pub struct Outcome {
+    pub rows: Vec<Row>,
+    pub wall_seconds: f64,
+    pub threads: usize,
+}
+
+fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
+    let mut s = base.clone();
+    let (seed, harmonics, fade_in) = match &base.road {
+        RoadSpec::Iso8608 {
+            seed,
+            harmonics,
+            fade_in,
+            ..
+        } => (*seed, *harmonics, *fade_in),
+        _ => (1, 1000, 1.0),
+    };
+    s.road = RoadSpec::Iso8608 {
+        class,
+        speed,
+        seed,
+        harmonics,
+        fade_in,
+    };
+    s
+}
+
+fn measured(
+    scenario: &Scenario,
+    active: bool,
+    constants: &PlantConstants,
+) -> Result<Measures, String> {
+    let results = run_scenario(scenario, active).map_err(|f| f.to_string())?;
+    Measures::of(&results, constants)
+}
+
+/// Runs the grid on `threads` threads (0: all cores); `progress` is called after each run.
+pub fn run(
+    base: &Scenario,
+    grid: &Grid,
+    constants: &PlantConstants,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Outcome, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let started = Instant::now();
+    // The passive plant does not see theta: one passive run per road.
+    let roads: Vec<(char, f64)> = grid
+        .classes
+        .iter()
+        .flat_map(|c| grid.speeds.iter().map(move |v| (*c, *v)))
+        .collect();
+    let (passive, rows): (Vec<_>, Vec<_>) = pool.install(|| {
+        let passive: Vec<(char, f64, Result<Measures, String>, f64)> = roads
+            .par_iter()
+            .map(|&(class, speed)| {
+                let t0 = Instant::now();
+                let m = measured(&with_road(base, class, speed), false, constants);
+                progress();
+                (class, speed, m, t0.elapsed().as_secs_f64())
+            })
+            .collect();
+        let points: Vec<(char, f64, f64)> = roads
+            .iter()
+            .flat_map(|&(c, v)| grid.thetas.iter().map(move |th| (c, v, *th)))
+            .collect();
+        let active: Vec<(char, f64, f64, Result<Measures, String>, f64)> = points
+            .par_iter()
+            .map(|&(class, speed, theta)| {
+                let mut s = with_road(base, class, speed);
+                s.parameters
+                    .plant
+                    .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
+                let t0 = Instant::now();
+                let m = measured(&s, true, constants);
+                progress();
+                (class, speed, theta, m, t0.elapsed().as_secs_f64())
+            })
+            .collect();
+        (passive, active)
+    });
+    let rows = rows
+        .into_iter()
+        .map(|(class, speed, theta, active, seconds)| {
+            let (passive, passive_seconds) = passive
+                .iter()
+                .find(|p| p.0 == class && p.1 == speed)
+                .map(|p| (p.2.clone(), p.3))
+                .unwrap_or_else(|| (Err("no passive run".into()), 0.0));
+            Row {
+                class,
+                speed,
+                theta,
+                active,
+                passive,
+                // the shared passive run counted once per road, at its first theta
+                seconds: seconds
+                    + if grid.thetas.first() == Some(&theta) {
+                        passive_seconds
+                    } else {
+                        0.0
+                    },
+            }
+        })
+        .collect();
+    Ok(Outcome {
+        rows,
+        wall_seconds: started.elapsed().as_secs_f64(),
+        threads: pool.current_num_threads(),
+    })
+}
+
+/// The table as CSV: one row per run.
+pub fn csv(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "class,speed_m_s,theta,rms_acc_active,rms_acc_passive,rms_acc_ratio,wk_rms_active,wk_rms_passive,peak_deflection_active,rms_tyre_load_active,rms_tyre_load_passive,peak_current_active,final_theta_hat,seconds,error\n",
+    );
+    for r in rows {
+        match (&r.active, &r.passive) {
+            (Ok(a), Ok(p)) => out.push_str(&format!(
+                "{},{},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{:.3},\n",
+                r.class,
+                r.speed,
+                r.theta,
+                a.rms_body_acceleration,
+                p.rms_body_acceleration,
+                a.rms_body_acceleration / p.rms_body_acceleration,
+                a.wk_rms_body_acceleration,
+                p.wk_rms_body_acceleration,
+                a.peak_suspension_deflection,
+                a.rms_dynamic_tyre_load_ratio,
+                p.rms_dynamic_tyre_load_ratio,
+                a.peak_valve_current,
+                a.final_estimate
+                    .map(|e| format!("{e:?}"))
+                    .unwrap_or_default(),
+                r.seconds
+            )),
+            (a, p) => {
+                let error = a
+                    .as_ref()
+                    .err()
+                    .or(p.as_ref().err())
+                    .cloned()
+                    .unwrap_or_default()
+                    .replace([',', '\n'], ";");
+                out.push_str(&format!(
+                    "{},{},{},,,,,,,,,,,{:.3},{error}\n",
+                    r.class, r.speed, r.theta, r.seconds
+                ));
+            }
+        }
+    }
+    out
+}
