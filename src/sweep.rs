@@ -33,6 +33,11 @@ pub struct Outcome {
     pub threads: usize,
 }
 
+/// (class, speed, theta, measures, seconds) of one active run.
+type ActiveRun = (char, f64, f64, Result<Measures, String>, f64);
+/// (class, speed, measures, seconds) of one passive run.
+type PassiveRun = (char, f64, Result<Measures, String>, f64);
+
 fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
     let mut s = base.clone();
     let (seed, harmonics, fade_in) = match &base.road {
@@ -83,7 +88,7 @@ pub fn run(
         .flat_map(|c| grid.speeds.iter().map(move |v| (*c, *v)))
         .collect();
     let (passive, rows): (Vec<_>, Vec<_>) = pool.install(|| {
-        let passive: Vec<(char, f64, Result<Measures, String>, f64)> = roads
+        let passive: Vec<PassiveRun> = roads
             .par_iter()
             .map(|&(class, speed)| {
                 let t0 = Instant::now();
@@ -96,7 +101,7 @@ pub fn run(
             .iter()
             .flat_map(|&(c, v)| grid.thetas.iter().map(move |th| (c, v, *th)))
             .collect();
-        let active: Vec<(char, f64, f64, Result<Measures, String>, f64)> = points
+        let active: Vec<ActiveRun> = points
             .par_iter()
             .map(|&(class, speed, theta)| {
                 let mut s = with_road(base, class, speed);
