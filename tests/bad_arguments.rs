@@ -266,3 +266,119 @@ fn exit_initialization_refuses_an_inconsistent_parameter_set_and_stays_usable() 
     s.exit_initialization_mode().unwrap();
     s.do_step(0.0, 1e-3).unwrap();
 }
+
+/// The same kinds of bad argument on the controller FMU, which shares the layer but has its
+/// own variables: each answers fmi2Error with a message and changes nothing.
+#[test]
+fn controller_bad_arguments_are_refused_with_a_message_and_change_nothing() {
+    let fmu = active_suspension::import::Fmu::load(&active_suspension::package::fmu_path(
+        "FuzzySmcController",
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut s = fmu.instantiate("bad", true).unwrap();
+    s.setup_experiment(None, 0.0, None).unwrap();
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap();
+    let x1 = vr(&fmu, "body.position");
+    let x5 = vr(&fmu, "actuator.pressure");
+    let rho = vr(&fmu, "adaptation.rho");
+    let preset = vr(&fmu, "preset");
+    let flag = vr(&fmu, "command_override.enabled");
+    let u = vr(&fmu, "valve.current");
+    s.do_step(0.0, 1e-3).unwrap();
+    let one = [1.0f64];
+    let mut cases = 0;
+    // SAFETY (all closures below): the pointers are either valid or deliberately NULL, which
+    // the FMU must detect before reading.
+    let mut check =
+        |what: &str,
+         f: &dyn Fn(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status| {
+            refused(&mut s, what, f);
+            cases += 1;
+        };
+    check("NULL value-reference array", &|c, f| unsafe {
+        (f.set_real)(c, std::ptr::null(), 1, one.as_ptr())
+    });
+    check("NULL value array", &|c, f| unsafe {
+        (f.set_real)(c, &x1, 1, std::ptr::null())
+    });
+    check("NULL output array", &|c, f| unsafe {
+        (f.get_real)(c, &u, 1, std::ptr::null_mut())
+    });
+    check("unknown value reference", &|c, f| unsafe {
+        (f.set_real)(c, &9999, 1, one.as_ptr())
+    });
+    check("a Boolean variable through fmi2SetReal", &|c, f| unsafe {
+        (f.set_real)(c, &flag, 1, one.as_ptr())
+    });
+    check("NaN input", &|c, f| unsafe {
+        (f.set_real)(c, &x1, 1, &f64::NAN)
+    });
+    check("infinite pressure input", &|c, f| unsafe {
+        (f.set_real)(c, &x5, 1, &f64::NEG_INFINITY)
+    });
+    check("NaN in the second of two values", &|c, f| unsafe {
+        (f.set_real)(c, [x1, x5].as_ptr(), 2, [0.01, f64::NAN].as_ptr())
+    });
+    check("fixed parameter after initialisation", &|c, f| unsafe {
+        (f.set_real)(c, &rho, 1, [1e12].as_ptr())
+    });
+    check("preset after initialisation", &|c, f| unsafe {
+        (f.set_integer)(c, &preset, 1, [2].as_ptr())
+    });
+    check("an output set", &|c, f| unsafe {
+        (f.set_real)(c, &u, 1, one.as_ptr())
+    });
+    check("zero communication step", &|c, f| unsafe {
+        (f.do_step)(c, 1e-3, 0.0, FMI2_TRUE)
+    });
+    check("NaN communication step", &|c, f| unsafe {
+        (f.do_step)(c, 1e-3, f64::NAN, FMI2_TRUE)
+    });
+    check("communication point in the past", &|c, f| unsafe {
+        (f.do_step)(c, 0.0, 1e-3, FMI2_TRUE)
+    });
+    check("unknown log category", &|c, f| unsafe {
+        let name = CString::new("logNoSuchThing").unwrap();
+        (f.set_debug_logging)(c, FMI2_TRUE, 1, [name.as_ptr()].as_ptr())
+    });
+    check("NULL FMU-state out-pointer", &|c, f| unsafe {
+        (f.get_fmu_state)(c, std::ptr::null_mut())
+    });
+    check("foreign FMU-state pointer", &|c, f| unsafe {
+        (f.set_fmu_state)(c, 0x1234 as Fmi2FmuState)
+    });
+    check(
+        "input derivatives, which it declares it cannot take",
+        &|c, f| unsafe { (f.set_real_input_derivatives)(c, &x1, 1, [1].as_ptr(), one.as_ptr()) },
+    );
+    check("NULL status out-pointer", &|c, f| unsafe {
+        (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, std::ptr::null_mut())
+    });
+    assert_eq!(cases, 19);
+    s.do_step(1e-3, 1e-3).unwrap();
+}
+
+/// Parameters out of range before initialisation are refused too; an enumeration outside its
+/// items is one of them.
+#[test]
+fn controller_parameters_out_of_range_are_refused_before_initialisation() {
+    let fmu = active_suspension::import::Fmu::load(&active_suspension::package::fmu_path(
+        "FuzzySmcController",
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut s = fmu.instantiate("range", true).unwrap();
+    let preset = vr(&fmu, "preset");
+    let count = vr(&fmu, "rules.count");
+    let ratio = vr(&fmu, "pressure_command_ratio");
+    // SAFETY (all closures below): valid pointers to one element each.
+    refused(&mut s, "preset 7", |c, f| unsafe {
+        (f.set_integer)(c, &preset, 1, [7].as_ptr())
+    });
+    refused(&mut s, "rules.count 8", |c, f| unsafe {
+        (f.set_integer)(c, &count, 1, [8].as_ptr())
+    });
+    refused(&mut s, "pressure_command_ratio 1.5", |c, f| unsafe {
+        (f.set_real)(c, &ratio, 1, [1.5].as_ptr())
+    });
+}
