@@ -74,6 +74,39 @@ pub fn generate(xml: &str) -> Result<String, String> {
 
     enumerations(w, &md);
 
+    wl(
+        w,
+        "/// The associated items of `fmi2_export::Model` that come from the description; the",
+    );
+    wl(
+        w,
+        "/// model's `impl Model` block starts with `model_description_items!();`.",
+    );
+    wl(w, "macro_rules! model_description_items {");
+    wl(w, "    () => {");
+    wl(w, "        type Variables = Variables;");
+    wl(
+        w,
+        "        const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;",
+    );
+    wl(w, "        const GUID: &'static str = GUID;");
+    wl(
+        w,
+        "        const VARIABLES: &'static [::fmi2_export::VariableInfo] = VARIABLES;",
+    );
+    wl(
+        w,
+        "        const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;",
+    );
+    wl(
+        w,
+        "        const CAN_INTERPOLATE_INPUTS: bool = CAN_INTERPOLATE_INPUTS;",
+    );
+    wl(w, "    };");
+    wl(w, "}");
+    wl(w, "#[allow(unused_imports)]");
+    wl(w, "pub(crate) use model_description_items;");
+
     wl(w, "/// Value references, by variable name.");
     wl(w, "#[allow(dead_code)]");
     wl(w, "pub mod vr {");

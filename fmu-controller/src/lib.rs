@@ -291,13 +291,7 @@ fn publish(outputs: &mut Outputs, command: &Command, internal: &Internal, area: 
 }
 
 impl Model for FuzzySmc {
-    type Variables = Variables;
-
-    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
-    const GUID: &'static str = GUID;
-    const VARIABLES: &'static [fmi2_export::VariableInfo] = VARIABLES;
-    const LOG_CATEGORIES: &'static [&'static str] = LOG_CATEGORIES;
-    const CAN_INTERPOLATE_INPUTS: bool = CAN_INTERPOLATE_INPUTS;
+    generated::model_description_items!();
 
     fn new() -> Self {
         FuzzySmc {
