@@ -8,5 +8,6 @@ pub mod package;
 pub mod report;
 pub mod road;
 pub mod scenario;
+pub mod ssp;
 pub mod sweep;
 pub mod system;

@@ -22,11 +22,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scenario (a name in scenarios/ or a path): the active system and the passive
-    /// plant on the same road; writes CSV, JSON and a PNG under <out>/<scenario>/ and prints
-    /// the measures
+    /// Run a scenario (a name in scenarios/ or a path) or an SSP 1.0 system (a path ending in
+    /// .ssp): the active system and the passive plant on the same road; writes CSV, JSON and a
+    /// PNG under <out>/<scenario>/ and prints the measures
     Run {
         scenario: String,
+        /// With an .ssp: the scenario whose road, duration, step, algorithm and parameters
+        /// the system runs with
+        #[arg(long, default_value = "paper-bump")]
+        with: String,
         /// Output folder
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -120,12 +124,13 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run {
             scenario,
+            with,
             out,
             step,
             algorithm,
             no_plot,
-        } => run(&scenario, &out, step, algorithm.as_deref(), !no_plot),
-        Command::PaperBump { out } => run("paper-bump", &out, None, None, true),
+        } => run(&scenario, &with, &out, step, algorithm.as_deref(), !no_plot),
+        Command::PaperBump { out } => run("paper-bump", "", &out, None, None, true),
         Command::StepStudy {
             scenario,
             steps,
@@ -189,13 +194,34 @@ fn list() -> Result<(), String> {
 
 fn run(
     name: &str,
+    ssp_scenario: &str,
     out: &Path,
     step: Option<f64>,
     algorithm: Option<&str>,
     with_plot: bool,
 ) -> Result<(), String> {
-    let path = scenario::find(name)?;
-    let mut scenario = Scenario::load(&path)?;
+    let is_system = Path::new(name).extension().is_some_and(|e| e == "ssp");
+    let path = if is_system {
+        PathBuf::from(name)
+    } else {
+        scenario::find(name)?
+    };
+    let mut scenario = if is_system {
+        let mut s = Scenario::load(&scenario::find(ssp_scenario)?)?;
+        s.name = path
+            .file_stem()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        s.fmus = scenario::FmuPaths {
+            system: Some(path.clone()),
+            ..Default::default()
+        };
+        s.connections.clear();
+        s.record.clear();
+        s
+    } else {
+        Scenario::load(&path)?
+    };
     if let Some(step) = step {
         scenario.step = step;
     }
@@ -266,6 +292,9 @@ fn run(
     };
     let report = Report::new(&scenario, measures(&active)?, measures(&passive)?);
     print!("{}", report.table());
+    if let Some(outputs) = active.as_ref().and_then(system_outputs) {
+        print!("{outputs}");
+    }
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     write_text(&dir.join("measures.json"), &json)?;
     if with_plot && (active.is_some() || passive.is_some()) {
@@ -284,6 +313,27 @@ fn run(
     } else {
         Err(failures.join("\n"))
     }
+}
+
+/// The final values of a run's system-level outputs (columns not named component:variable),
+/// as an SSP system's measures component reports them.
+fn system_outputs(results: &Results) -> Option<String> {
+    let last = results.rows.last()?;
+    let rows: Vec<String> = results
+        .columns
+        .iter()
+        .zip(last)
+        .filter(|(c, _)| *c != "time" && !c.contains(':'))
+        .map(|(c, v)| format!("  {c:<32} {v:>14.6e}\n"))
+        .collect();
+    if rows.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "system outputs at t = {} s:\n{}",
+        last[0],
+        rows.concat()
+    ))
 }
 
 fn sweep(

@@ -23,6 +23,11 @@ pub const FMUS: &[FmuCrate] = &[
         package: "fmu-controller",
         library: "fmu_controller",
     },
+    FmuCrate {
+        model_identifier: "SuspensionMeasures",
+        package: "fmu-measures",
+        library: "fmu_measures",
+    },
 ];
 
 pub fn workspace_root() -> PathBuf {
@@ -63,6 +68,7 @@ pub fn needs_packaging() -> bool {
     let sources = [
         "fmu-plant",
         "fmu-controller",
+        "fmu-measures",
         "fmi2-export",
         "fmi2-description",
         "modelDescription",
@@ -71,8 +77,12 @@ pub fn needs_packaging() -> bool {
         .iter()
         .filter_map(|d| newest_modification(&root.join(d)))
         .max();
-    FMUS.iter().any(|fmu| {
-        let built = std::fs::metadata(fmu_path(fmu.model_identifier)).and_then(|m| m.modified());
+    let outputs = FMUS
+        .iter()
+        .map(|fmu| fmu_path(fmu.model_identifier))
+        .chain([crate::ssp::ssp_path()]);
+    outputs.into_iter().any(|path| {
+        let built = std::fs::metadata(path).and_then(|m| m.modified());
         match (built, newest_source) {
             (Err(_), _) => true,
             (Ok(built), Some(source)) => source > built,
@@ -81,7 +91,8 @@ pub fn needs_packaging() -> bool {
     })
 }
 
-/// Builds the shared libraries in release mode and writes every `.fmu`; returns their paths.
+/// Builds the shared libraries in release mode and writes every `.fmu` and the system's
+/// `.ssp` beside them; returns their paths.
 pub fn package_all() -> Result<Vec<PathBuf>, String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut build = Command::new(cargo);
@@ -97,7 +108,12 @@ pub fn package_all() -> Result<Vec<PathBuf>, String> {
     if !status.success() {
         return Err(format!("building the FMU libraries failed ({status})"));
     }
-    FMUS.iter().map(package_one).collect()
+    let mut written = FMUS
+        .iter()
+        .map(package_one)
+        .collect::<Result<Vec<_>, _>>()?;
+    written.push(crate::ssp::write_ours()?);
+    Ok(written)
 }
 
 fn package_one(fmu: &FmuCrate) -> Result<PathBuf, String> {
@@ -142,7 +158,7 @@ fn package_one(fmu: &FmuCrate) -> Result<PathBuf, String> {
     Ok(out)
 }
 
-fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
+pub(crate) fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()

@@ -33,6 +33,9 @@ pub enum ParameterValue {
 pub struct FmuPaths {
     pub plant: Option<PathBuf>,
     pub controller: Option<PathBuf>,
+    /// An SSP 1.0 archive holding the whole system; its active run replaces the plant and
+    /// controller FMUs, its component `plant` is the passive baseline.
+    pub system: Option<PathBuf>,
 }
 
 /// `from` and `to` as `component:variable`, component being `plant` or `controller`.
@@ -119,7 +122,11 @@ impl Scenario {
             toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         // FMU paths in a scenario are relative to the scenario file, not to where it is run
         let base = path.parent().unwrap_or(Path::new("."));
-        for fmu in [&mut scenario.fmus.plant, &mut scenario.fmus.controller]
+        for fmu in [
+            &mut scenario.fmus.plant,
+            &mut scenario.fmus.controller,
+            &mut scenario.fmus.system,
+        ]
             .into_iter()
             .flatten()
         {

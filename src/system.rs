@@ -26,7 +26,7 @@ pub fn default_fmus() -> Result<(PathBuf, PathBuf), String> {
     Ok((plant, controller))
 }
 
-fn set_parameters(
+pub fn set_parameters(
     fmu: &Fmu,
     slave: &mut Slave,
     component: &str,
@@ -123,6 +123,28 @@ fn variable_ref(
     Ok((c, v.value_reference))
 }
 
+/// Instantiates `fmu` as `name` with every log category on but the per-call trace, which
+/// would cost more than the step itself.
+pub fn instantiate_for_run(fmu: &Fmu, name: &str) -> Result<Slave, String> {
+    let mut slave = fmu.instantiate(name, true).map_err(|e| e.to_string())?;
+    let categories: Vec<String> = fmu
+        .description
+        .log_category_names()
+        .into_iter()
+        .filter(|c| c != "logCalls" && c != "logAll")
+        .collect();
+    if !categories.is_empty() {
+        // all off, then the wanted ones on: right whether an FMU reads a list as "only
+        // these" or as "these too"
+        let names: Vec<&str> = categories.iter().map(String::as_str).collect();
+        slave
+            .set_debug_logging(false, &[])
+            .and_then(|_| slave.set_debug_logging(true, &names))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(slave)
+}
+
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario and runs it, active
 /// (`active`) or passive.
 pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate::master::Failure> {
@@ -131,17 +153,42 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
         message,
         results: Results::default(),
     };
-    let (default_plant, default_controller) =
-        match (&scenario.fmus.plant, &scenario.fmus.controller) {
-            (Some(p), Some(c)) => (p.clone(), c.clone()),
-            _ => default_fmus().map_err(fail)?,
-        };
-    let plant_path = scenario.fmus.plant.clone().unwrap_or(default_plant);
+    if let Some(ssp) = &scenario.fmus.system {
+        let system = crate::ssp::LoadedSystem::load(ssp).map_err(fail)?;
+        if active {
+            return system.run(scenario);
+        }
+        // the passive baseline: the system's plant alone
+        let plant = system.fmu(PLANT).ok_or_else(|| {
+            fail(format!(
+                "{}: no component '{PLANT}' to run as the passive baseline",
+                ssp.display()
+            ))
+        })?;
+        let mut passive = scenario.clone();
+        passive.fmus.system = None;
+        passive.fmus.plant = Some(plant.path.clone());
+        return run_scenario(&passive, false);
+    }
+    let needs_defaults = scenario.fmus.plant.is_none()
+        || (active && scenario.fmus.controller.is_none());
+    let defaults = if needs_defaults {
+        Some(default_fmus().map_err(fail)?)
+    } else {
+        None
+    };
+    let plant_path = scenario
+        .fmus
+        .plant
+        .clone()
+        .or_else(|| defaults.as_ref().map(|d| d.0.clone()))
+        .unwrap_or_default();
     let controller_path = scenario
         .fmus
         .controller
         .clone()
-        .unwrap_or(default_controller);
+        .or_else(|| defaults.as_ref().map(|d| d.1.clone()))
+        .unwrap_or_default();
     let plant = Fmu::load(&plant_path).map_err(|e| fail(e.to_string()))?;
     let controller = if active {
         Some(Fmu::load(&controller_path).map_err(|e| fail(e.to_string()))?)
@@ -157,25 +204,7 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
 
     let mut components = Vec::new();
     for (fmu, name) in fmus.iter().zip(&names) {
-        let mut slave = fmu
-            .instantiate(name, true)
-            .map_err(|e| fail(e.to_string()))?;
-        // Everything but the per-call trace, which would cost more than the step itself.
-        let categories: Vec<String> = fmu
-            .description
-            .log_category_names()
-            .into_iter()
-            .filter(|c| c != "logCalls" && c != "logAll")
-            .collect();
-        if !categories.is_empty() {
-            // all off, then the wanted ones on: right whether an FMU reads a list as "only
-            // these" or as "these too"
-            let names: Vec<&str> = categories.iter().map(String::as_str).collect();
-            slave
-                .set_debug_logging(false, &[])
-                .and_then(|_| slave.set_debug_logging(true, &names))
-                .map_err(|e| fail(e.to_string()))?;
-        }
+        let mut slave = instantiate_for_run(fmu, name).map_err(fail)?;
         let mut params = if *name == PLANT {
             scenario.parameters.plant.clone()
         } else {
@@ -333,11 +362,21 @@ fn start_value(fmu: &Fmu, name: &str) -> Option<f64> {
 /// M_s, M_u, K_t and x_b of the scenario's plant: its start values, overridden by the
 /// scenario.
 pub fn plant_constants(scenario: &Scenario) -> Result<crate::measures::PlantConstants, String> {
-    let path = match &scenario.fmus.plant {
-        Some(p) => p.clone(),
-        None => default_fmus()?.0,
+    let (fmu, _system) = match (&scenario.fmus.plant, &scenario.fmus.system) {
+        (Some(p), _) => (Fmu::load(p).map_err(|e| e.to_string())?, None),
+        (None, Some(ssp)) => {
+            let system = crate::ssp::LoadedSystem::load(ssp)?;
+            let plant = system
+                .fmu(PLANT)
+                .ok_or_else(|| format!("{}: no component '{PLANT}'", ssp.display()))?;
+            (Fmu::load(&plant.path).map_err(|e| e.to_string())?, Some(system))
+        }
+        (None, None) => (
+            Fmu::load(&default_fmus()?.0).map_err(|e| e.to_string())?,
+            None,
+        ),
     };
-    let fmu = Fmu::load(&path).map_err(|e| e.to_string())?;
+    let path = fmu.path.clone();
     let value = |name: &str| -> Result<f64, String> {
         match scenario.parameters.plant.get(name) {
             Some(ParameterValue::Real(x)) => Ok(*x),

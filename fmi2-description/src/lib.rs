@@ -93,6 +93,38 @@ pub struct UnitDefinitions {
 pub struct Unit {
     #[serde(rename = "@name")]
     pub name: String,
+    #[serde(rename = "BaseUnit")]
+    pub base_unit: Option<BaseUnit>,
+}
+
+/// The unit as SI base-unit exponents, a factor and an offset: value in SI units =
+/// factor * value + offset.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BaseUnit {
+    #[serde(rename = "@kg", default, skip_serializing_if = "is_zero")]
+    pub kg: i32,
+    #[serde(rename = "@m", default, skip_serializing_if = "is_zero")]
+    pub m: i32,
+    #[serde(rename = "@s", default, skip_serializing_if = "is_zero")]
+    pub s: i32,
+    #[serde(rename = "@A", default, skip_serializing_if = "is_zero")]
+    pub a: i32,
+    #[serde(rename = "@K", default, skip_serializing_if = "is_zero")]
+    pub k: i32,
+    #[serde(rename = "@mol", default, skip_serializing_if = "is_zero")]
+    pub mol: i32,
+    #[serde(rename = "@cd", default, skip_serializing_if = "is_zero")]
+    pub cd: i32,
+    #[serde(rename = "@rad", default, skip_serializing_if = "is_zero")]
+    pub rad: i32,
+    #[serde(rename = "@factor", skip_serializing_if = "Option::is_none")]
+    pub factor: Option<f64>,
+    #[serde(rename = "@offset", skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
+}
+
+fn is_zero(x: &i32) -> bool {
+    *x == 0
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

@@ -1,0 +1,566 @@
+//! The coupled system as one SSP 1.0 archive: writing ours (`suspension package`) and
+//! running any `.ssp` whose system is a flat set of FMI 2.0 CS FMUs.
+//!
+//! Archive layout: `SystemStructure.ssd` at the top, each FMU under `resources/`.
+//! Our system: `plant`, `controller` and `measures`, connected by matching names (as the
+//! master connects a scenario's FMUs); every input left unconnected (the road elevation)
+//! becomes a system input, and the outputs of `measures` become the system outputs.
+
+pub mod ssd;
+
+use crate::import::Fmu;
+use crate::master::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
+use crate::scenario::{ParameterValue, Scenario};
+use crate::system::{feeds_through, instantiate_for_run, set_parameters, ROAD_INPUT};
+use fmi2_description::{Causality, ModelDescription, ValueKind};
+use ssd::{
+    Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements,
+    Empty, RealType, System, SystemStructureDescription, Unit, Units,
+};
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+pub const SYSTEM_NAME: &str = "ActiveSuspension";
+
+/// The members of our system: (component name, model identifier).
+pub const MEMBERS: &[(&str, &str)] = &[
+    ("plant", "QuarterCarPlant"),
+    ("controller", "FuzzySmcController"),
+    ("measures", "SuspensionMeasures"),
+];
+/// The component whose outputs are the system's outputs.
+pub const MEASURES: &str = "measures";
+
+/// Where `suspension package` writes the system: next to the FMUs.
+pub fn ssp_path() -> PathBuf {
+    crate::package::fmu_path(SYSTEM_NAME).with_extension("ssp")
+}
+
+fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, String> {
+    let file = std::fs::File::open(archive).map_err(|e| format!("{}: {e}", archive.display()))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format!("{}: not a zip archive: {e}", archive.display()))?;
+    let mut entry = zip
+        .by_name(name)
+        .map_err(|e| format!("{}: no {name} in the archive: {e}", archive.display()))?;
+    let mut bytes = Vec::new();
+    entry
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("{}: {name}: {e}", archive.display()))?;
+    Ok(bytes)
+}
+
+fn connector(variable: &fmi2_description::ScalarVariable, kind: &str, units: &[String]) -> Connector {
+    let mut c = Connector {
+        name: variable.name.clone(),
+        kind: kind.to_string(),
+        ..Default::default()
+    };
+    match variable.kind() {
+        Some(ValueKind::Integer) => c.integer = Some(Empty {}),
+        Some(ValueKind::Boolean) => c.boolean = Some(Empty {}),
+        _ => {
+            let unit = variable.real.as_ref().and_then(|r| r.unit.clone());
+            c.real = Some(RealType {
+                // a unit is named only where the SSD can define it
+                unit: unit.filter(|u| units.contains(u)),
+            })
+        }
+    }
+    c
+}
+
+/// The SSD of a flat system of FMUs (name, path of the .fmu), connected by matching names;
+/// unconnected inputs become system inputs, `exposed`'s outputs system outputs.
+pub fn describe(
+    members: &[(String, PathBuf)],
+    exposed: &str,
+    stop_time: f64,
+) -> Result<SystemStructureDescription, String> {
+    let mut descriptions = Vec::new();
+    for (name, path) in members {
+        let xml = read_entry(path, "modelDescription.xml")?;
+        let xml = String::from_utf8(xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let md = ModelDescription::parse(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        descriptions.push((name.clone(), path, md));
+    }
+    // units the SSD can define (with SI exponents), first definition wins
+    let mut units: Vec<Unit> = Vec::new();
+    for (_, _, md) in &descriptions {
+        for u in md.unit_definitions.iter().flat_map(|d| &d.units) {
+            if let (Some(base), false) = (&u.base_unit, units.iter().any(|x| x.name == u.name)) {
+                units.push(Unit {
+                    name: u.name.clone(),
+                    base_unit: base.clone(),
+                });
+            }
+        }
+    }
+    let unit_names: Vec<String> = units.iter().map(|u| u.name.clone()).collect();
+
+    let mut connections = Vec::new();
+    let mut system_inputs: BTreeMap<String, Connector> = BTreeMap::new();
+    let mut system_outputs = Vec::new();
+    let mut components = Vec::new();
+    for (to, (name, path, md)) in descriptions.iter().enumerate() {
+        let mut connectors = Vec::new();
+        for input in md.variables().iter().filter(|v| v.causality == Causality::Input) {
+            let source = descriptions.iter().enumerate().find(|(from, (_, _, other))| {
+                *from != to
+                    && other.variable_by_name(&input.name).is_some_and(|v| {
+                        v.causality == Causality::Output && v.kind() == input.kind()
+                    })
+            });
+            connections.push(match source {
+                Some((_, (from_name, _, _))) => SsdConnection {
+                    start_element: Some(from_name.clone()),
+                    start_connector: input.name.clone(),
+                    end_element: Some(name.clone()),
+                    end_connector: input.name.clone(),
+                    ..Default::default()
+                },
+                None => {
+                    system_inputs
+                        .entry(input.name.clone())
+                        .or_insert_with(|| connector(input, "input", &unit_names));
+                    SsdConnection {
+                        start_element: None,
+                        start_connector: input.name.clone(),
+                        end_element: Some(name.clone()),
+                        end_connector: input.name.clone(),
+                        ..Default::default()
+                    }
+                }
+            });
+            connectors.push(connector(input, "input", &unit_names));
+        }
+        for output in md.variables().iter().filter(|v| v.causality == Causality::Output) {
+            connectors.push(connector(output, "output", &unit_names));
+            if name == exposed {
+                let mut c = connector(output, "output", &unit_names);
+                c.description = output.description.clone();
+                system_outputs.push(c);
+                connections.push(SsdConnection {
+                    start_element: Some(name.clone()),
+                    start_connector: output.name.clone(),
+                    end_element: None,
+                    end_connector: output.name.clone(),
+                    ..Default::default()
+                });
+            }
+        }
+        let file = path
+            .file_name()
+            .ok_or_else(|| format!("{}: not a file", path.display()))?
+            .to_string_lossy();
+        components.push(SsdComponent {
+            name: name.clone(),
+            mime_type: Some(ssd::FMU_TYPE.to_string()),
+            source: format!("resources/{file}"),
+            implementation: Some("CoSimulation".into()),
+            connectors: Some(Connectors { connectors }),
+            parameter_bindings: None,
+        });
+    }
+    let mut system_connectors: Vec<Connector> = system_inputs.into_values().collect();
+    system_connectors.extend(system_outputs);
+    Ok(SystemStructureDescription {
+        xmlns_ssd: ssd::NS_SSD.into(),
+        xmlns_ssc: ssd::NS_SSC.into(),
+        version: "1.0".into(),
+        name: SYSTEM_NAME.into(),
+        system: System {
+            name: SYSTEM_NAME.into(),
+            description: Some(
+                "Hydraulic active quarter-car suspension: plant, fuzzy sliding-mode controller and running measures (model-spec.md); the road elevation is the system input"
+                    .into(),
+            ),
+            connectors: Some(Connectors {
+                connectors: system_connectors,
+            }),
+            parameter_bindings: None,
+            elements: Some(Elements {
+                components,
+                ..Default::default()
+            }),
+            connections: Some(ssd::Connections { connections }),
+            signal_dictionaries: None,
+        },
+        units: (!units.is_empty()).then_some(Units { units }),
+        default_experiment: Some(ssd::DefaultExperiment {
+            start_time: Some(0.0),
+            stop_time: Some(stop_time),
+        }),
+    })
+}
+
+/// Writes our system to [`ssp_path`] from the packaged FMUs.
+pub fn write_ours() -> Result<PathBuf, String> {
+    let members: Vec<(String, PathBuf)> = MEMBERS
+        .iter()
+        .map(|(name, id)| (name.to_string(), crate::package::fmu_path(id)))
+        .collect();
+    let out = ssp_path();
+    write(&out, &members, MEASURES, 10.0)?;
+    Ok(out)
+}
+
+/// Writes an `.ssp`: the SSD and each member's `.fmu` under `resources/`.
+pub fn write(
+    out: &Path,
+    members: &[(String, PathBuf)],
+    exposed: &str,
+    stop_time: f64,
+) -> Result<(), String> {
+    let description = describe(members, exposed, stop_time)?;
+    let mut entries = vec![(
+        "SystemStructure.ssd".to_string(),
+        description.to_xml()?.into_bytes(),
+    )];
+    for (component, (_, path)) in description
+        .system
+        .elements
+        .iter()
+        .flat_map(|e| &e.components)
+        .zip(members)
+    {
+        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        entries.push((component.source.clone(), bytes));
+    }
+    crate::package::write_zip(out, &entries)
+}
+
+/// An `.ssp` read and unpacked: its description and its FMUs, loaded.
+pub struct LoadedSystem {
+    pub description: SystemStructureDescription,
+    pub components: Vec<(String, Fmu)>,
+    /// (component, variable, value) from the SSD's parameter bindings, system level last
+    pub bindings: Vec<(String, String, ParameterValue)>,
+    _unpacked: tempfile::TempDir,
+}
+
+fn refuse(path: &Path, what: &str) -> String {
+    format!(
+        "{}: {what}; this master runs flat systems of FMI 2.0 CS FMUs",
+        path.display()
+    )
+}
+
+fn parameter_value(p: &ssd::Parameter, context: &str) -> Result<ParameterValue, String> {
+    if let Some(r) = &p.real {
+        Ok(ParameterValue::Real(r.value))
+    } else if let Some(i) = &p.integer {
+        Ok(ParameterValue::Integer(i.value))
+    } else if let Some(b) = &p.boolean {
+        Ok(ParameterValue::Boolean(b.value))
+    } else {
+        Err(format!(
+            "{context}: parameter '{}' is not Real, Integer or Boolean (String, Enumeration and Binary values are not supported)",
+            p.name
+        ))
+    }
+}
+
+impl LoadedSystem {
+    pub fn load(path: &Path) -> Result<LoadedSystem, String> {
+        let xml = read_entry(path, "SystemStructure.ssd")?;
+        let xml = String::from_utf8(xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let description = SystemStructureDescription::parse(&xml)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        if !description.version.starts_with("1.") {
+            return Err(format!(
+                "{}: SSP version '{}'; this master reads SSP 1.x",
+                path.display(),
+                description.version
+            ));
+        }
+        let system = &description.system;
+        if system.signal_dictionaries.is_some() {
+            return Err(refuse(path, "the system has signal dictionaries"));
+        }
+        let elements = system.elements.clone().unwrap_or_default();
+        if !elements.systems.is_empty() {
+            return Err(refuse(path, "the system has nested systems"));
+        }
+        if !elements.signal_dictionary_references.is_empty() {
+            return Err(refuse(path, "the system has signal dictionary references"));
+        }
+        let unpacked = tempfile::Builder::new()
+            .prefix("ssp-")
+            .tempdir()
+            .map_err(|e| format!("cannot create a directory to unpack into: {e}"))?;
+        let mut components = Vec::new();
+        for (i, c) in elements.components.iter().enumerate() {
+            let mime = c.mime_type.as_deref().unwrap_or(ssd::FMU_TYPE);
+            if mime != ssd::FMU_TYPE {
+                return Err(refuse(
+                    path,
+                    &format!("component '{}' is of type '{mime}', not an FMU", c.name),
+                ));
+            }
+            if c.implementation.as_deref() == Some("ModelExchange") {
+                return Err(refuse(
+                    path,
+                    &format!("component '{}' asks for Model Exchange", c.name),
+                ));
+            }
+            let source = c.source.trim_start_matches("./");
+            if source.contains("://") || source.starts_with('/') {
+                return Err(format!(
+                    "{}: component '{}': source '{}' is outside the archive; only sources inside it are supported",
+                    path.display(),
+                    c.name,
+                    c.source
+                ));
+            }
+            let bytes = read_entry(path, source)?;
+            let file = unpacked.path().join(format!("{i}.fmu"));
+            std::fs::write(&file, bytes).map_err(|e| format!("{}: {e}", file.display()))?;
+            let fmu = Fmu::load(&file).map_err(|e| {
+                format!("{}: component '{}' ({source}): {e}", path.display(), c.name)
+            })?;
+            components.push((c.name.clone(), fmu));
+        }
+
+        // component-level bindings first, system-level ones after (they take precedence)
+        let mut bindings = Vec::new();
+        let mut collect = |owner: Option<&str>, list: &Option<ssd::ParameterBindings>| {
+            for b in list.iter().flat_map(|l| &l.bindings) {
+                let context = format!(
+                    "{}: parameter binding of {}",
+                    path.display(),
+                    owner.unwrap_or("the system")
+                );
+                if b.mapping.is_some() {
+                    return Err(format!("{context}: parameter mappings are not supported"));
+                }
+                let mut sets = Vec::new();
+                if let Some(source) = &b.source {
+                    let xml = read_entry(path, source.trim_start_matches("./"))?;
+                    let xml = String::from_utf8(xml).map_err(|e| format!("{context}: {e}"))?;
+                    sets.push(ssd::ParameterSet::parse(&xml, &context)?);
+                }
+                if let Some(v) = &b.values {
+                    sets.push(v.set.clone());
+                }
+                let prefix = b.prefix.clone().unwrap_or_default();
+                for p in sets.iter().flat_map(|s| &s.parameters.parameters) {
+                    let value = parameter_value(p, &context)?;
+                    let name = format!("{prefix}{}", p.name);
+                    let target = match owner {
+                        Some(component) => Some((component.to_string(), name.clone())),
+                        // hierarchical: component.variable
+                        None => components.iter().find_map(|(c, _)| {
+                            name.strip_prefix(&format!("{c}."))
+                                .map(|v| (c.clone(), v.to_string()))
+                        }),
+                    };
+                    // the standard: names matching no variable are ignored
+                    if let Some((component, variable)) = target {
+                        bindings.push((component, variable, value));
+                    } else {
+                        eprintln!("{context}: '{name}' names no component's variable; ignored");
+                    }
+                }
+            }
+            Ok(())
+        };
+        for c in &elements.components {
+            collect(Some(&c.name), &c.parameter_bindings)?;
+        }
+        collect(None, &system.parameter_bindings)?;
+        Ok(LoadedSystem {
+            description,
+            components,
+            bindings,
+            _unpacked: unpacked,
+        })
+    }
+
+    fn index(&self, component: &str) -> Option<usize> {
+        self.components.iter().position(|(n, _)| n == component)
+    }
+
+    /// The component's FMU, when it exists.
+    pub fn fmu(&self, component: &str) -> Option<&Fmu> {
+        self.index(component).map(|i| &self.components[i].1)
+    }
+
+    /// Runs the system over the scenario's road, duration, step and algorithm. Parameters:
+    /// the SSD's bindings, then the scenario's for components named `plant` and `controller`.
+    /// Recorded: every component output declared as a connector (as `component:name`) and
+    /// every system output (by its name).
+    pub fn run(&self, scenario: &Scenario) -> Result<Results, Failure> {
+        let fail = |message: String| Failure {
+            time: 0.0,
+            message,
+            results: Results::default(),
+        };
+        let system = &self.description.system;
+        let mut components = Vec::new();
+        for (name, fmu) in &self.components {
+            let mut slave = instantiate_for_run(fmu, name).map_err(fail)?;
+            let mut values: BTreeMap<String, ParameterValue> = BTreeMap::new();
+            for (_, variable, value) in self.bindings.iter().filter(|(c, _, _)| c == name) {
+                values.insert(variable.clone(), value.clone());
+            }
+            let from_scenario = match name.as_str() {
+                crate::system::PLANT => Some(&scenario.parameters.plant),
+                crate::system::CONTROLLER => Some(&scenario.parameters.controller),
+                _ => None,
+            };
+            values.extend(from_scenario.into_iter().flatten().map(|(k, v)| (k.clone(), v.clone())));
+            set_parameters(fmu, &mut slave, name, &values).map_err(fail)?;
+            components.push(Component {
+                name: name.clone(),
+                slave,
+            });
+        }
+
+        let variable = |component: &str, name: &str, causality: Causality| {
+            let i = self.index(component).ok_or_else(|| {
+                format!("connection names component '{component}', which the system does not have")
+            })?;
+            let fmu = &self.components[i].1;
+            let v = fmu
+                .description
+                .variable_by_name(name)
+                .filter(|v| v.causality == causality)
+                .ok_or_else(|| {
+                    format!("component '{component}' ({}) has no {causality:?} '{name}'", fmu.model_name())
+                })?;
+            if v.kind() != Some(ValueKind::Real) {
+                return Err(format!(
+                    "{component}.{name} is {:?}; the master connects Real variables only",
+                    v.kind()
+                ));
+            }
+            Ok((i, v.value_reference))
+        };
+        let road = scenario.road.build();
+        let mut connections = Vec::new();
+        let mut externals = Vec::new();
+        let mut probes = Vec::new();
+        let declared_inputs: Vec<&str> = system
+            .connectors
+            .iter()
+            .flat_map(|c| &c.connectors)
+            .filter(|c| c.kind == "input")
+            .map(|c| c.name.as_str())
+            .collect();
+        for c in system.connections.iter().flat_map(|c| &c.connections) {
+            let label = format!(
+                "{}.{} -> {}.{}",
+                c.start_element.as_deref().unwrap_or(&system.name),
+                c.start_connector,
+                c.end_element.as_deref().unwrap_or(&system.name),
+                c.end_connector
+            );
+            let transformed = c
+                .linear_transformation
+                .as_ref()
+                .is_some_and(|t| t.factor.unwrap_or(1.0) != 1.0 || t.offset.unwrap_or(0.0) != 0.0);
+            if transformed
+                || c.boolean_mapping.is_some()
+                || c.integer_mapping.is_some()
+                || c.enumeration_mapping.is_some()
+            {
+                return Err(fail(format!(
+                    "connection {label}: transformations on connections are not supported"
+                )));
+            }
+            match (&c.start_element, &c.end_element) {
+                (Some(from), Some(to)) => {
+                    let source = variable(from, &c.start_connector, Causality::Output);
+                    let target = variable(to, &c.end_connector, Causality::Input);
+                    let (source, target) = (
+                        source.map_err(|e| fail(format!("connection {label}: {e}")))?,
+                        target.map_err(|e| fail(format!("connection {label}: {e}")))?,
+                    );
+                    connections.push(Connection {
+                        from: source,
+                        to: target,
+                        feedthrough: feeds_through(&self.components[source.0].1, &c.start_connector),
+                        label,
+                    });
+                }
+                (None, Some(to)) => {
+                    if !declared_inputs.contains(&c.start_connector.as_str()) {
+                        return Err(fail(format!(
+                            "connection {label}: the system has no input connector '{}'",
+                            c.start_connector
+                        )));
+                    }
+                    if c.start_connector != ROAD_INPUT {
+                        return Err(fail(format!(
+                            "connection {label}: system input '{}' has no signal; the master drives '{ROAD_INPUT}' with the scenario's road",
+                            c.start_connector
+                        )));
+                    }
+                    let target = variable(to, &c.end_connector, Causality::Input)
+                        .map_err(|e| fail(format!("connection {label}: {e}")))?;
+                    let road = road.clone();
+                    externals.push(External {
+                        to: target,
+                        signal: Box::new(move |t| road.elevation(t)),
+                        name: format!("{to}:{}", c.end_connector),
+                    });
+                }
+                (Some(from), None) => {
+                    // only Real outputs are recorded (the Integer sample count is not)
+                    let is_real = self.index(from).and_then(|i| {
+                        self.components[i].1.description.variable_by_name(&c.start_connector)
+                    });
+                    if is_real.is_some_and(|v| v.kind() != Some(ValueKind::Real)) {
+                        continue;
+                    }
+                    let source = variable(from, &c.start_connector, Causality::Output)
+                        .map_err(|e| fail(format!("connection {label}: {e}")))?;
+                    probes.push(Probe {
+                        component: source.0,
+                        value_reference: source.1,
+                        name: c.end_connector.clone(),
+                    });
+                }
+                (None, None) => {
+                    return Err(fail(format!(
+                        "connection {label}: joins two connectors of the system itself"
+                    )))
+                }
+            }
+        }
+        // every Real output connector of every component, as component:name, before the
+        // system outputs
+        let mut component_probes = Vec::new();
+        for element in system.elements.iter().flat_map(|e| &e.components) {
+            for c in element.connectors.iter().flat_map(|c| &c.connectors) {
+                if c.kind != "output" {
+                    continue;
+                }
+                if let Ok((component, value_reference)) =
+                    variable(&element.name, &c.name, Causality::Output)
+                {
+                    component_probes.push(Probe {
+                        component,
+                        value_reference,
+                        name: format!("{}:{}", element.name, c.name),
+                    });
+                }
+            }
+        }
+        component_probes.extend(probes);
+        let mut master = Master {
+            components,
+            connections,
+            externals,
+            probes: component_probes,
+        };
+        master.run(&Setup {
+            start: 0.0,
+            stop: scenario.duration,
+            step: scenario.step,
+            algorithm: scenario.algorithm,
+        })
+    }
+}
