@@ -12,7 +12,11 @@ fn main() -> Result<(), String> {
         .and_then(|a| a.parse().ok())
         .unwrap_or(10);
     let mut steps = 0u64;
-    for id in ["QuarterCarPlant", "FuzzySmcController"] {
+    for id in [
+        "QuarterCarPlant",
+        "FuzzySmcController",
+        "SuspensionMeasures",
+    ] {
         let fmu = Fmu::load(&fmu_path(id)).map_err(|e| e.to_string())?;
         let outputs: Vec<u32> = fmu
             .description

@@ -127,8 +127,8 @@ impl Scenario {
             &mut scenario.fmus.controller,
             &mut scenario.fmus.system,
         ]
-            .into_iter()
-            .flatten()
+        .into_iter()
+        .flatten()
         {
             if fmu.is_relative() {
                 *fmu = base.join(&*fmu);

@@ -170,8 +170,8 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
         passive.fmus.plant = Some(plant.path.clone());
         return run_scenario(&passive, false);
     }
-    let needs_defaults = scenario.fmus.plant.is_none()
-        || (active && scenario.fmus.controller.is_none());
+    let needs_defaults =
+        scenario.fmus.plant.is_none() || (active && scenario.fmus.controller.is_none());
     let defaults = if needs_defaults {
         Some(default_fmus().map_err(fail)?)
     } else {
@@ -369,7 +369,10 @@ pub fn plant_constants(scenario: &Scenario) -> Result<crate::measures::PlantCons
             let plant = system
                 .fmu(PLANT)
                 .ok_or_else(|| format!("{}: no component '{PLANT}'", ssp.display()))?;
-            (Fmu::load(&plant.path).map_err(|e| e.to_string())?, Some(system))
+            (
+                Fmu::load(&plant.path).map_err(|e| e.to_string())?,
+                Some(system),
+            )
         }
         (None, None) => (
             Fmu::load(&default_fmus()?.0).map_err(|e| e.to_string())?,

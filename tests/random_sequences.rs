@@ -406,6 +406,18 @@ fn random_sequences_controller() {
 }
 
 #[test]
+fn random_sequences_measures() {
+    check_fmu(
+        "SuspensionMeasures",
+        std::env::var("CASES")
+            .ok()
+            .and_then(|c| c.parse().ok())
+            .unwrap_or(500),
+        0x5eed_0003,
+    );
+}
+
+#[test]
 fn snapshot_helper_is_deterministic() {
     // the comparison above relies on equal state giving equal bytes
     let fmu = common::plant();
@@ -451,7 +463,11 @@ fn an_impossibly_long_step_is_discarded_with_advice() {
 /// bounds, and the instance is unchanged and still restores its genuine state.
 #[test]
 fn damaged_serialized_states_are_refused() {
-    for (id, seed) in [("QuarterCarPlant", 11u64), ("FuzzySmcController", 12)] {
+    for (id, seed) in [
+        ("QuarterCarPlant", 11u64),
+        ("FuzzySmcController", 12),
+        ("SuspensionMeasures", 13),
+    ] {
         let fmu =
             Fmu::load(&active_suspension::package::fmu_path(id)).unwrap_or_else(|e| panic!("{e}"));
         let mut slave = fmu.instantiate("fuzz", true).expect("instantiates");

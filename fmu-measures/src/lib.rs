@@ -54,9 +54,10 @@ fn vehicle(p: &Parameters) -> Vehicle {
 }
 
 impl RunningMeasures {
-    /// The measures including the inputs now in effect as the current sample.
+    /// The measures including the inputs now in effect as the current sample (unless they
+    /// cannot be measured, which the next step refuses).
     fn current(&self, vars: &Variables) -> Accumulated {
-        if self.at_start {
+        if self.at_start || sample(&vars.inputs).unmeasurable().is_some() {
             return self.accumulated;
         }
         let weighted = WkFilter::new().output(&self.wk_state);
@@ -123,6 +124,14 @@ impl Model for RunningMeasures {
         step: &Step,
         _log: &mut ModelLog,
     ) -> Result<(), StepFailure> {
+        if let Some((name, value)) = sample(&vars.inputs).unmeasurable() {
+            return Err(StepFailure {
+                message: format!(
+                    "input {name} = {value:e} cannot be measured (beyond {:e}); the step is discarded",
+                    measures::MEASURABLE
+                ),
+            });
+        }
         let filter = WkFilter::new();
         let accumulated = self.current(vars);
         let held = match self.held_step.take() {

@@ -23,6 +23,27 @@ pub struct Sample {
     pub estimate: f64,
 }
 
+/// Beyond this magnitude a signal's square would overflow a running sum: such a sample is
+/// refused rather than measured as infinity.
+pub const MEASURABLE: f64 = 1e100;
+
+impl Sample {
+    /// The first signal that cannot be measured (not finite, or beyond [`MEASURABLE`]).
+    pub fn unmeasurable(&self) -> Option<(&'static str, f64)> {
+        [
+            ("body.acceleration", self.body_acceleration),
+            ("body.position", self.body_position),
+            ("suspension.deflection", self.suspension_deflection),
+            ("tyre.deflection", self.tyre_deflection),
+            ("actuator.force", self.actuator_force),
+            ("valve.current", self.valve_current),
+            ("adaptation.estimate", self.estimate),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite() || v.abs() > MEASURABLE)
+    }
+}
+
 /// What the static tyre load and the working space are measured against.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vehicle {

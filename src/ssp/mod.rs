@@ -14,8 +14,8 @@ use crate::scenario::{ParameterValue, Scenario};
 use crate::system::{feeds_through, instantiate_for_run, set_parameters, ROAD_INPUT};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
 use ssd::{
-    Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements,
-    Empty, RealType, System, SystemStructureDescription, Unit, Units,
+    Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
+    RealType, System, SystemStructureDescription, Unit, Units,
 };
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -51,7 +51,11 @@ fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
-fn connector(variable: &fmi2_description::ScalarVariable, kind: &str, units: &[String]) -> Connector {
+fn connector(
+    variable: &fmi2_description::ScalarVariable,
+    kind: &str,
+    units: &[String],
+) -> Connector {
     let mut c = Connector {
         name: variable.name.clone(),
         kind: kind.to_string(),
@@ -105,13 +109,20 @@ pub fn describe(
     let mut components = Vec::new();
     for (to, (name, path, md)) in descriptions.iter().enumerate() {
         let mut connectors = Vec::new();
-        for input in md.variables().iter().filter(|v| v.causality == Causality::Input) {
-            let source = descriptions.iter().enumerate().find(|(from, (_, _, other))| {
-                *from != to
-                    && other.variable_by_name(&input.name).is_some_and(|v| {
-                        v.causality == Causality::Output && v.kind() == input.kind()
-                    })
-            });
+        for input in md
+            .variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+        {
+            let source = descriptions
+                .iter()
+                .enumerate()
+                .find(|(from, (_, _, other))| {
+                    *from != to
+                        && other.variable_by_name(&input.name).is_some_and(|v| {
+                            v.causality == Causality::Output && v.kind() == input.kind()
+                        })
+                });
             connections.push(match source {
                 Some((_, (from_name, _, _))) => SsdConnection {
                     start_element: Some(from_name.clone()),
@@ -135,7 +146,11 @@ pub fn describe(
             });
             connectors.push(connector(input, "input", &unit_names));
         }
-        for output in md.variables().iter().filter(|v| v.causality == Causality::Output) {
+        for output in md
+            .variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
             connectors.push(connector(output, "output", &unit_names));
             if name == exposed {
                 let mut c = connector(output, "output", &unit_names);
@@ -410,7 +425,12 @@ impl LoadedSystem {
                 crate::system::CONTROLLER => Some(&scenario.parameters.controller),
                 _ => None,
             };
-            values.extend(from_scenario.into_iter().flatten().map(|(k, v)| (k.clone(), v.clone())));
+            values.extend(
+                from_scenario
+                    .into_iter()
+                    .flatten()
+                    .map(|(k, v)| (k.clone(), v.clone())),
+            );
             set_parameters(fmu, &mut slave, name, &values).map_err(fail)?;
             components.push(Component {
                 name: name.clone(),
@@ -428,7 +448,10 @@ impl LoadedSystem {
                 .variable_by_name(name)
                 .filter(|v| v.causality == causality)
                 .ok_or_else(|| {
-                    format!("component '{component}' ({}) has no {causality:?} '{name}'", fmu.model_name())
+                    format!(
+                        "component '{component}' ({}) has no {causality:?} '{name}'",
+                        fmu.model_name()
+                    )
                 })?;
             if v.kind() != Some(ValueKind::Real) {
                 return Err(format!(
@@ -481,7 +504,10 @@ impl LoadedSystem {
                     connections.push(Connection {
                         from: source,
                         to: target,
-                        feedthrough: feeds_through(&self.components[source.0].1, &c.start_connector),
+                        feedthrough: feeds_through(
+                            &self.components[source.0].1,
+                            &c.start_connector,
+                        ),
                         label,
                     });
                 }
@@ -501,16 +527,28 @@ impl LoadedSystem {
                     let target = variable(to, &c.end_connector, Causality::Input)
                         .map_err(|e| fail(format!("connection {label}: {e}")))?;
                     let road = road.clone();
+                    // recorded under the system input's name, as a scenario run records it
+                    let name = if externals
+                        .iter()
+                        .any(|e: &External| e.name == c.start_connector)
+                    {
+                        format!("{to}:{}", c.end_connector)
+                    } else {
+                        c.start_connector.clone()
+                    };
                     externals.push(External {
                         to: target,
                         signal: Box::new(move |t| road.elevation(t)),
-                        name: format!("{to}:{}", c.end_connector),
+                        name,
                     });
                 }
                 (Some(from), None) => {
                     // only Real outputs are recorded (the Integer sample count is not)
                     let is_real = self.index(from).and_then(|i| {
-                        self.components[i].1.description.variable_by_name(&c.start_connector)
+                        self.components[i]
+                            .1
+                            .description
+                            .variable_by_name(&c.start_connector)
                     });
                     if is_real.is_some_and(|v| v.kind() != Some(ValueKind::Real)) {
                         continue;

@@ -47,7 +47,11 @@ pub struct SystemStructureDescription {
 pub struct System {
     #[serde(rename = "@name")]
     pub name: String,
-    #[serde(rename = "@description", skip_serializing_if = "Option::is_none", default)]
+    #[serde(
+        rename = "@description",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
     pub description: Option<String>,
     #[serde(
         rename(serialize = "ssd:Connectors", deserialize = "Connectors"),
@@ -90,7 +94,11 @@ pub struct Connector {
     /// input, output, parameter, calculatedParameter, inout
     #[serde(rename = "@kind")]
     pub kind: String,
-    #[serde(rename = "@description", skip_serializing_if = "Option::is_none", default)]
+    #[serde(
+        rename = "@description",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
     pub description: Option<String>,
     #[serde(
         rename(serialize = "ssc:Real", deserialize = "Real"),
@@ -142,7 +150,11 @@ pub struct Component {
     pub mime_type: Option<String>,
     #[serde(rename = "@source")]
     pub source: String,
-    #[serde(rename = "@implementation", skip_serializing_if = "Option::is_none", default)]
+    #[serde(
+        rename = "@implementation",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
     pub implementation: Option<String>,
     #[serde(
         rename(serialize = "ssd:Connectors", deserialize = "Connectors"),
@@ -167,15 +179,27 @@ pub struct Connections {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Connection {
     /// None: a connector of the system itself
-    #[serde(rename = "@startElement", skip_serializing_if = "Option::is_none", default)]
+    #[serde(
+        rename = "@startElement",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
     pub start_element: Option<String>,
     #[serde(rename = "@startConnector")]
     pub start_connector: String,
-    #[serde(rename = "@endElement", skip_serializing_if = "Option::is_none", default)]
+    #[serde(
+        rename = "@endElement",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
     pub end_element: Option<String>,
     #[serde(rename = "@endConnector")]
     pub end_connector: String,
-    #[serde(rename = "@suppressUnitConversion", skip_serializing_if = "is_false", default)]
+    #[serde(
+        rename = "@suppressUnitConversion",
+        skip_serializing_if = "is_false",
+        default
+    )]
     pub suppress_unit_conversion: bool,
     #[serde(rename = "LinearTransformation", skip_serializing, default)]
     pub linear_transformation: Option<LinearTransformation>,
@@ -275,7 +299,11 @@ pub struct Unit {
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct DefaultExperiment {
-    #[serde(rename = "@startTime", skip_serializing_if = "Option::is_none", default)]
+    #[serde(
+        rename = "@startTime",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
     pub start_time: Option<f64>,
     #[serde(rename = "@stopTime", skip_serializing_if = "Option::is_none", default)]
     pub stop_time: Option<f64>,

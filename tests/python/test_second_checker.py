@@ -14,7 +14,8 @@ import fmu_support as fs  # noqa: E402
 
 
 @pytest.mark.parametrize("model,env", [("QuarterCarPlant", "QUARTER_CAR_FMU"),
-                                       ("FuzzySmcController", "FUZZY_SMC_FMU")])
+                                       ("FuzzySmcController", "FUZZY_SMC_FMU"),
+                                       ("SuspensionMeasures", "SUSPENSION_MEASURES_FMU")])
 def test_fmutool_check_finds_no_error(model, env):
     path = fs.existing_fmu(model, env)
     fmutool = os.path.join(os.path.dirname(sys.executable), "fmutool")

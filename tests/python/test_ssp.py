@@ -1,0 +1,333 @@
+"""The coupled system as one SSP 1.0 archive (target/fmu/ActiveSuspension.ssp, written by
+`suspension package`): its SystemStructure.ssd checked against the SSP 1.0 schema by two
+validators, read and simulated by fmpy.ssp, and run by the Rust master; the measures its
+system outputs report checked against numpy and scipy recomputations from the recorded
+signals."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+import fmu_support as fs  # noqa: E402
+import reference_plant as rp  # noqa: E402
+from test_closed_loop_reference import wk_rms  # noqa: E402
+from test_master import read_csv, suspension  # noqa: E402,F401  (fixture)
+
+REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
+STEP = 1e-3
+MEASURE_OUTPUTS = ("rms_body_acceleration", "peak_body_acceleration", "wk_rms_body_acceleration",
+                   "peak_suspension_deflection", "working_space_used", "rms_tyre_deflection",
+                   "peak_dynamic_tyre_load_ratio", "rms_dynamic_tyre_load_ratio",
+                   "peak_actuator_force", "peak_valve_current", "final_estimate",
+                   "body_position_min", "body_position_max")
+
+
+def report(msg: str):
+    print(f"\n[ssp] {msg}", flush=True)
+
+
+@pytest.fixture(scope="session")
+def ssp():
+    path = os.environ.get("ACTIVE_SUSPENSION_SSP") or os.path.join(fs.FMU_DIR, "ActiveSuspension.ssp")
+    if not os.path.isfile(path):
+        msg = f"{path} is missing (cargo run --release -- package writes it)"
+        if fs.fmu_required():
+            pytest.fail(msg)
+        pytest.skip(msg)
+    return path
+
+
+def ssd_text(ssp):
+    with zipfile.ZipFile(ssp) as z:
+        return z.read("SystemStructure.ssd")
+
+
+@pytest.fixture(scope="session")
+def master_runs(suspension, ssp, tmp_path_factory):  # noqa: F811
+    """The master's runs of paper-bump: its own scenario (the FMUs in target/fmu) and the SSP,
+    Gauss-Seidel and Jacobi."""
+    out = tmp_path_factory.mktemp("runs")
+    runs = {}
+    for key, args in {
+        "scenario": ["run", "paper-bump"],
+        "ssp": ["run", ssp, "--with", "paper-bump"],
+        "ssp-jacobi": ["run", ssp, "--with", "paper-bump", "--algorithm", "jacobi"],
+    }.items():
+        folder = out / key
+        done = subprocess.run([suspension, *args, "--no-plot", "--out", str(folder)], cwd=REPO,
+                              capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stdout + done.stderr
+        name = "paper-bump" if key == "scenario" else "ActiveSuspension"
+        runs[key] = read_csv(folder / name / "active.csv")
+        if key == "ssp":
+            runs["ssp-stdout"] = done.stdout
+    return runs
+
+
+# --------------------------------------------------------------------------------------------
+# the archive
+# --------------------------------------------------------------------------------------------
+def test_ssd_is_valid_against_the_ssp_1_0_schema(ssp):
+    """xmlschema (pure Python) and lxml (fmpy's read_ssd) both validate against the SSP 1.0
+    XSDs shipped with fmpy."""
+    import xmlschema
+    import fmpy.ssp.ssd as ssd_module
+    from fmpy.ssp.ssd import read_ssd
+
+    schema_dir = os.path.join(os.path.dirname(ssd_module.__file__), "schema")
+    schema = xmlschema.XMLSchema(os.path.join(schema_dir, "SystemStructureDescription.xsd"))
+    errors = list(schema.iter_errors(ssd_text(ssp).decode("utf-8")))
+    assert not errors, "\n".join(str(e) for e in errors[:5])
+    read_ssd(ssp, validate=True)
+    with zipfile.ZipFile(ssp) as z:
+        names = set(z.namelist())
+    assert {"SystemStructure.ssd", "resources/QuarterCarPlant.fmu",
+            "resources/FuzzySmcController.fmu", "resources/SuspensionMeasures.fmu"} <= names
+
+
+def test_a_broken_ssd_fails_the_schema(ssp, tmp_path):
+    """The validation is not vacuous: a connector of an unknown kind is refused."""
+    import xmlschema
+    import fmpy.ssp.ssd as ssd_module
+
+    schema_dir = os.path.join(os.path.dirname(ssd_module.__file__), "schema")
+    schema = xmlschema.XMLSchema(os.path.join(schema_dir, "SystemStructureDescription.xsd"))
+    broken = ssd_text(ssp).decode("utf-8").replace('kind="input"', 'kind="sideways"', 1)
+    assert list(schema.iter_errors(broken))
+
+
+def test_read_ssd_structure(ssp, tmp_path):
+    """Components, the road as the only system input, the measures as the system outputs, and
+    every connection joining an output to an input that exist in the FMUs' descriptions."""
+    from fmpy import read_model_description
+    from fmpy.ssp.ssd import read_ssd
+
+    s = read_ssd(ssp)
+    system = s.system
+    assert s.version == "1.0"
+    components = {c.name: c for c in system.elements}
+    assert set(components) == {"plant", "controller", "measures"}
+    inputs = [c.name for c in system.connectors if c.kind == "input"]
+    outputs = [c.name for c in system.connectors if c.kind == "output"]
+    assert inputs == ["road.elevation"]
+
+    with zipfile.ZipFile(ssp) as z:
+        z.extractall(tmp_path)
+    variables = {}
+    for name, c in components.items():
+        md = read_model_description(str(tmp_path / c.source))
+        variables[name] = {v.name: v for v in md.modelVariables}
+    measures_outputs = [n for n, v in variables["measures"].items() if v.causality == "output"]
+    assert outputs == measures_outputs
+    assert set(MEASURE_OUTPUTS) <= set(outputs)
+
+    fed = set()
+    for con in system.connections:
+        if con.startElement is not None:
+            assert variables[con.startElement][con.startConnector].causality == "output"
+        else:
+            assert con.startConnector in inputs
+        if con.endElement is not None:
+            v = variables[con.endElement][con.endConnector]
+            assert v.causality == "input"
+            assert (con.endElement, con.endConnector) not in fed, "an input fed twice"
+            fed.add((con.endElement, con.endConnector))
+        else:
+            assert con.endConnector in outputs
+    every_input = {(c, n) for c, vs in variables.items() for n, v in vs.items()
+                   if v.causality == "input"}
+    assert fed == every_input, f"unconnected: {every_input - fed}"
+    report(f"{len(system.connections)} connections, {len(outputs)} system outputs")
+
+
+# --------------------------------------------------------------------------------------------
+# the master runs the archive
+# --------------------------------------------------------------------------------------------
+def test_master_runs_the_ssp_as_its_own_scenario(master_runs):
+    """The same FMUs and connections from the .ssp as from the scenario: identical bits."""
+    own, from_ssp = master_runs["scenario"], master_runs["ssp"]
+    shared = [c for c in own if c != "time" and c in from_ssp]
+    assert len(shared) >= 12, shared
+    assert np.array_equal(own["time"], from_ssp["time"])
+    for c in shared:
+        assert np.array_equal(own[c], from_ssp[c]), c
+    report(f"{len(shared)} columns over {len(own['time'])} rows: identical bits")
+
+
+def test_system_outputs_are_the_spec_measures(master_runs):
+    """The system outputs at the end (the measures FMU, Gauss-Seidel so its inputs at t_N are
+    set before it is read) against numpy over the recorded signals at t_1 .. t_N, and the Wk
+    RMS against scipy's zero-order-hold discretisation of the ISO 2631-1 filter."""
+    from scipy import signal
+
+    r = master_runs["ssp"]
+    tail = slice(1, None)
+    acc = r["plant:body.acceleration"][tail]
+    tyre = r["plant:tyre.deflection"][tail]
+    static = (443 + 40) * 9.80665
+    load = 124660 * np.abs(tyre) / static
+    expect = {
+        "rms_body_acceleration": math.sqrt(np.mean(acc**2)),
+        "peak_body_acceleration": np.max(np.abs(acc)),
+        "peak_suspension_deflection": np.max(np.abs(r["plant:suspension.deflection"][tail])),
+        "working_space_used": np.max(np.abs(r["plant:suspension.deflection"][tail])) / 0.08,
+        "rms_tyre_deflection": math.sqrt(np.mean(tyre**2)),
+        "peak_dynamic_tyre_load_ratio": np.max(load),
+        "rms_dynamic_tyre_load_ratio": math.sqrt(np.mean(load**2)),
+        "peak_actuator_force": np.max(np.abs(r["plant:actuator.force"][tail])),
+        "peak_valve_current": np.max(np.abs(r["controller:valve.current"][tail])),
+        "final_estimate": r["controller:adaptation.estimate"][-1],
+        "body_position_min": np.min(r["plant:body.position"][tail]),
+        "body_position_max": np.max(r["plant:body.position"][tail]),
+    }
+    for name, value in expect.items():
+        got = r[name][-1]
+        assert abs(got - value) <= 1e-12 * max(abs(value), 1e-12), (name, got, value)
+
+    # Wk: the analog filter (the same four factors, multiplied out), discretised with the
+    # input held over each step, run over every sample from t_0; weighted samples t_1 .. t_N
+    w = lambda hz: 2 * math.pi * hz  # noqa: E731
+    q = 1 / math.sqrt(2)
+    num, den = np.array([1.0]), np.array([1.0])
+    for b, a in [([1, 0, 0], [1, w(0.4) / q, w(0.4) ** 2]),
+                 ([w(100) ** 2], [1, w(100) / q, w(100) ** 2]),
+                 ([w(12.5) ** 2 / w(12.5), w(12.5) ** 2], [1, w(12.5) / 0.63, w(12.5) ** 2]),
+                 ([1, w(2.37) / 0.91, w(2.37) ** 2], [1, w(3.35) / 0.91, w(3.35) ** 2])]:
+        num, den = np.polymul(num, b), np.polymul(den, a)
+    system = signal.StateSpace(*signal.tf2ss(num, den))
+    ad, bd, cd, dd, _ = signal.cont2discrete((system.A, system.B, system.C, system.D), STEP,
+                                             method="zoh")
+    x = np.zeros(ad.shape[0])
+    weighted = []
+    for a in r["plant:body.acceleration"]:
+        weighted.append(float(cd[0] @ x))  # Wk has no direct term (dd = 0)
+        x = ad @ x + bd[:, 0] * a
+    assert np.all(dd == 0)
+    weighted = np.array(weighted[1:])
+    wk_scipy = math.sqrt(np.mean(weighted**2))
+    wk_fmu = r["wk_rms_body_acceleration"][-1]
+    assert abs(wk_fmu - wk_scipy) <= 1e-8 * wk_scipy, (wk_fmu, wk_scipy)
+
+    # the master's own Wk RMS weights the sampled record in the frequency domain; the two
+    # definitions differ (held input against band-limited samples) by little at 1 kHz
+    wk_fft = wk_rms(acc, STEP)
+    assert abs(wk_fmu - wk_fft) <= 0.01 * wk_fft, (wk_fmu, wk_fft)
+    report(f"Wk RMS: FMU {wk_fmu:.6f}, scipy ZOH {wk_scipy:.6f}, "
+           f"frequency domain {wk_fft:.6f} ({(wk_fmu / wk_fft - 1) * 100:+.3f} %)")
+    assert "system outputs at t = 10 s" in master_runs["ssp-stdout"]
+
+
+# --------------------------------------------------------------------------------------------
+# fmpy simulates the archive
+# --------------------------------------------------------------------------------------------
+def test_fmpy_simulate_ssp_agrees_with_the_master(ssp, master_runs):
+    """fmpy.ssp.simulate_ssp is a Jacobi loop: every component steps with the values its
+    inputs received after the previous step, and a row stamped t holds the values after the
+    step from t. A system input reaches the component one step late, so the road is handed
+    over one step early; then fmpy's run is the master's Jacobi run, row k against row k + 1."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    def road(t):
+        k = round(t / STEP)
+        return float(rp.paper_bump((k + 1) * STEP))
+
+    result = simulate_ssp(ssp, stop_time=10.0, step_size=STEP, input={"road.elevation": road})
+    master = master_runs["ssp-jacobi"]
+    n = min(len(result), len(master["time"]) - 1)
+    assert n >= 9999
+    worst = {}
+    for column in ("body.position", "wheel.position", "body.velocity", "actuator.pressure",
+                   "valve.position", "body.acceleration"):
+        ours = master[f"plant:{column}"][1:n + 1]
+        theirs = result[f"plant.{column}"][:n]
+        scale = max(np.max(np.abs(ours)), 1e-12)
+        worst[column] = np.max(np.abs(ours - theirs)) / scale
+        assert worst[column] <= 1e-9, (column, worst[column])
+    # the controller's current feeds through from its inputs and its internal state, so fmpy
+    # records it right after the step (the value the plant gets next, with the old inputs),
+    # the master after the new inputs are set; the plant columns above show the same current
+    # was applied. Its state output, the adaptive estimate, compares row for row.
+    estimate = np.max(np.abs(master["controller:adaptation.estimate"][1:n + 1]
+                             - result["controller.adaptation.estimate"][:n]))
+    assert estimate <= 1e-9, estimate
+
+    # fmpy reads the measures right after the step, before the next inputs are set, so its
+    # last sample stands in for the next one; over 10 000 samples that moves a measure by
+    # less than 1e-3
+    for name in MEASURE_OUTPUTS:
+        ours, theirs = master[name][n], result[name][n - 1]
+        assert abs(ours - theirs) <= 1e-3 * max(abs(ours), 1e-9), (name, ours, theirs)
+    report("fmpy simulate_ssp vs master (Jacobi), worst relative: "
+           + ", ".join(f"{k} {v:.1e}" for k, v in worst.items())
+           + f"; RMS acc fmpy {result['rms_body_acceleration'][n - 1]:.6f} "
+           f"master {master['rms_body_acceleration'][n]:.6f}")
+
+
+# --------------------------------------------------------------------------------------------
+# the measures FMU alone
+# --------------------------------------------------------------------------------------------
+def test_measures_fmu_validates_and_measures_a_sine(tmp_path):
+    """fmpy's validator finds no problem; driven with a 5 Hz unit sine of acceleration for 20 s
+    (and known constant signals elsewhere), the RMS is 1/sqrt 2, the Wk RMS is |Wk(5 Hz)|/sqrt 2
+    (ISO 2631-1's weighting of a sinusoid), the peaks and ratios are the inputs' own; after
+    fmi2Reset it starts again from no samples."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.validation import validate_fmu
+    from test_closed_loop_reference import wk_magnitude
+
+    path = fs.existing_fmu("SuspensionMeasures", "SUSPENSION_MEASURES_FMU")
+    assert validate_fmu(path) == []
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path, str(tmp_path)),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="measures")
+    fmu.instantiate()
+    try:
+        for attempt in range(2):
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+            assert fmu.getInteger([vr["samples"]]) == [0]
+            f, n = 5.0, 20000
+            inputs = ["body.acceleration", "tyre.deflection", "suspension.deflection",
+                      "valve.current", "actuator.force", "body.position"]
+            for k in range(n + 1):
+                t = k * STEP
+                fmu.setReal([vr[i] for i in inputs],
+                            [math.sin(2 * math.pi * f * t), -0.004, 0.01 * math.cos(t), 7.0,
+                             -1500.0, 0.02 * math.sin(t)])
+                if k < n:
+                    fmu.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+            out = dict(zip(MEASURE_OUTPUTS, fmu.getReal([vr[m] for m in MEASURE_OUTPUTS])))
+            assert fmu.getInteger([vr["samples"]]) == [n]
+            assert abs(out["rms_body_acceleration"] - 1 / math.sqrt(2)) < 1e-4
+            assert abs(out["peak_body_acceleration"] - 1) < 1e-6
+            wk_expected = float(wk_magnitude(np.array([f]))[0]) / math.sqrt(2)
+            # the 0.4 Hz high pass settles within the first seconds of 20
+            assert abs(out["wk_rms_body_acceleration"] / wk_expected - 1) < 2e-3, \
+                (out["wk_rms_body_acceleration"], wk_expected)
+            load = 124660 * 0.004 / ((443 + 40) * 9.80665)
+            assert abs(out["peak_dynamic_tyre_load_ratio"] - load) < 1e-12
+            assert abs(out["rms_dynamic_tyre_load_ratio"] - load) < 1e-12
+            assert abs(out["rms_tyre_deflection"] - 0.004) < 1e-15
+            assert abs(out["peak_suspension_deflection"] - 0.01) < 1e-9
+            assert abs(out["working_space_used"] - 0.01 / 0.08) < 1e-8
+            assert out["peak_valve_current"] == 7.0 and out["peak_actuator_force"] == 1500.0
+            assert abs(out["body_position_max"] - 0.02) < 1e-8
+            assert abs(out["body_position_min"] + 0.02) < 1e-8
+            fmu.reset()
+        report(f"sine 5 Hz: Wk RMS {out['wk_rms_body_acceleration']:.6f}, "
+               f"|Wk(5 Hz)|/sqrt2 {wk_expected:.6f}")
+    finally:
+        fmu.freeInstance()  # after the last fmi2Reset the instance is just instantiated
