@@ -252,3 +252,101 @@ pub fn plot_series(path: &Path, title: &str, runs: &[Series]) -> Result<(), Stri
     root.present().map_err(|e| fail(&e))?;
     Ok(())
 }
+
+/// One case of a work-precision diagram: (tolerance, wall time [s], error) per point.
+pub struct WorkPrecision {
+    pub label: String,
+    pub colour: RGBColor,
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// Error against wall time on log-log axes, each point labelled with its tolerance; the
+/// tolerance `highlight` (the default) is drawn larger.
+pub fn plot_work_precision(
+    path: &Path,
+    title: &str,
+    error_label: &str,
+    cases: &[WorkPrecision],
+    highlight: f64,
+) -> Result<(), String> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| "cannot load the embedded font".to_string())?;
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let all: Vec<(f64, f64)> = cases
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| (p.1, p.2)))
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+        .collect();
+    if all.is_empty() {
+        return Err(format!("{}: nothing to plot", path.display()));
+    }
+    let range = |values: Vec<f64>| {
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lo / 1.5)..(hi * 1.5)
+    };
+    let x_range = range(all.iter().map(|p| p.0).collect());
+    let y_range = range(all.iter().map(|p| p.1).collect());
+    let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x_range.log_scale(), y_range.log_scale())
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time per simulated 10 s [s]")
+        .y_desc(error_label)
+        .x_label_formatter(&|v| format!("{v:.3}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    for case in cases {
+        let colour = case.colour;
+        let points: Vec<(f64, f64)> = case
+            .points
+            .iter()
+            .filter(|p| p.1 > 0.0 && p.2 > 0.0)
+            .map(|p| (p.1, p.2))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+            .map_err(|e| fail(&e))?
+            .label(case.label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        for &(tolerance, seconds, error) in &case.points {
+            if seconds <= 0.0 || error <= 0.0 {
+                continue;
+            }
+            let default = (tolerance / highlight - 1.0).abs() < 1e-9;
+            let size = if default { 8 } else { 4 };
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (seconds, error),
+                    size,
+                    colour.filled(),
+                )))
+                .map_err(|e| fail(&e))?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{tolerance:.0e}{}", if default { " (default)" } else { "" }),
+                    (seconds * 1.04, error),
+                    ("sans-serif", 13).into_font().color(&colour),
+                )))
+                .map_err(|e| fail(&e))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
+}
