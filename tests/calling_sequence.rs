@@ -1,10 +1,11 @@
-//! Every exported function of both FMUs, called through the C ABI in every state an
+//! Every exported function of the three FMUs, called through the C ABI in every state an
 //! instance can reach, against the table of FMI 2.0 section 4.2.4 (transcribed below from the
 //! standard, not taken from the FMU's code). A call the table forbids must answer fmi2Error
 //! with a logged message and leave the instance's state exactly as it was.
 //!
 //! Reachable through the C ABI: Instantiated, InitializationMode, StepComplete, StepFailed
-//! (a step the plant's integrator cannot complete; the controller's step is solved in closed
+//! (a step the plant's integrator cannot complete, or the measures FMU cannot measure; the
+//! controller's step is solved in closed
 //! form and never fails, so it has no StepFailed), Terminated. StepInProgress and StepCanceled do not
 //! exist for a synchronous FMU; Error and Fatal are reached only by internal faults, which
 //! the layer's own tests provoke with a model that panics (fmi2-export/src/tests.rs).
@@ -48,8 +49,9 @@ struct Subject {
     fmu: Fmu,
     /// a Real input
     input: &'static str,
-    /// a Boolean parameter that may be set before initialisation
-    boolean: &'static str,
+    /// a Boolean parameter that may be set before initialisation; without one the Boolean
+    /// calls pass an empty array, which the table governs all the same
+    boolean: Option<&'static str>,
     /// a Real output
     output: &'static str,
     /// canInterpolateInputs
@@ -63,7 +65,7 @@ fn subjects() -> Vec<Subject> {
         Subject {
             fmu: plant(),
             input: "road.elevation",
-            boolean: "actuator_enabled",
+            boolean: Some("actuator_enabled"),
             output: "body.position",
             input_derivatives: true,
             fail_a_step: Some(|subject, s| {
@@ -80,10 +82,27 @@ fn subjects() -> Vec<Subject> {
             fmu: Fmu::load(&active_suspension::package::fmu_path("FuzzySmcController"))
                 .unwrap_or_else(|e| panic!("{e}")),
             input: "body.position",
-            boolean: "command_override.enabled",
+            boolean: Some("command_override.enabled"),
             output: "valve.current",
             input_derivatives: false,
             fail_a_step: None,
+        },
+        Subject {
+            fmu: Fmu::load(&active_suspension::package::fmu_path("SuspensionMeasures"))
+                .unwrap_or_else(|e| panic!("{e}")),
+            input: "body.acceleration",
+            boolean: None,
+            output: "rms_body_acceleration",
+            input_derivatives: false,
+            fail_a_step: Some(|subject, s| {
+                // an acceleration whose square overflows cannot be measured: discarded
+                s.set_real(&[vr(&subject.fmu, "body.acceleration")], &[1e300])
+                    .unwrap();
+                let err = s
+                    .do_step(1e-3, 1e-3)
+                    .expect_err("an unmeasurable input must fail the step");
+                assert!(err.to_string().contains("Discard"), "{err}");
+            }),
         },
     ]
 }
@@ -135,7 +154,13 @@ fn table(subject: &Subject) -> Vec<(&'static str, Vec<State>, Allowed)> {
         ),
         (
             "fmi2SetBoolean",
-            vec![Instantiated, InitializationMode],
+            // a fixed Boolean parameter is settable only before initialisation ends; an empty
+            // array follows the state table alone, like SetInteger's
+            if subject.boolean.is_some() {
+                vec![Instantiated, InitializationMode]
+            } else {
+                vec![Instantiated, InitializationMode, StepComplete]
+            },
             Allowed::Ok,
         ),
         (
@@ -211,7 +236,10 @@ fn drive_to(subject: &Subject, state: State) -> Slave {
 fn call(subject: &Subject, s: &mut Slave, function: &str) -> Fmi2Status {
     let fmu = &subject.fmu;
     let road = vr(fmu, subject.input);
-    let enabled = vr(fmu, subject.boolean);
+    let (enabled, booleans) = match subject.boolean {
+        Some(name) => (vr(fmu, name), 1),
+        None => (0, 0),
+    };
     let output = vr(fmu, subject.output);
     // States for Set/Free/Serialize are taken first, where the table allows it everywhere.
     let mut own_state: Fmi2FmuState = std::ptr::null_mut();
@@ -256,11 +284,11 @@ fn call(subject: &Subject, s: &mut Slave, function: &str) -> Fmi2Status {
             "fmi2Reset" => (f.reset)(c),
             "fmi2GetReal" => (f.get_real)(c, &output, 1, reals.as_mut_ptr()),
             "fmi2GetInteger" => (f.get_integer)(c, &output, 0, ints.as_mut_ptr()),
-            "fmi2GetBoolean" => (f.get_boolean)(c, &enabled, 1, ints.as_mut_ptr()),
+            "fmi2GetBoolean" => (f.get_boolean)(c, &enabled, booleans, ints.as_mut_ptr()),
             "fmi2GetString" => (f.get_string)(c, &output, 0, strings.as_mut_ptr()),
             "fmi2SetReal" => (f.set_real)(c, &road, 1, value.as_ptr()),
             "fmi2SetInteger" => (f.set_integer)(c, &road, 0, ints.as_ptr()),
-            "fmi2SetBoolean" => (f.set_boolean)(c, &enabled, 1, enabled_value.as_ptr()),
+            "fmi2SetBoolean" => (f.set_boolean)(c, &enabled, booleans, enabled_value.as_ptr()),
             "fmi2SetString" => (f.set_string)(c, &road, 0, strings.as_ptr()),
             "fmi2GetFMUstate" => (f.get_fmu_state)(c, &mut new_state),
             "fmi2SetFMUstate" => (f.set_fmu_state)(c, own_state),
@@ -381,8 +409,8 @@ fn every_function_in_every_reachable_state_answers_as_the_standard_allows() {
             }
         }
     }
-    // plant: 30 functions x 5 states; controller: 30 x 4 (no StepFailed)
-    assert_eq!(checked, 30 * 5 + 30 * 4);
+    // plant and measures: 30 functions x 5 states; controller: 30 x 4 (no StepFailed)
+    assert_eq!(checked, 30 * 5 + 30 * 4 + 30 * 5);
 }
 
 #[test]
