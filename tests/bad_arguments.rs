@@ -30,60 +30,75 @@ fn refused(
     assert_eq!(before, snapshot(s), "{what}: the instance's state changed");
 }
 
-#[test]
-fn bad_arguments_are_refused_with_a_message_and_change_nothing() {
-    let fmu = plant();
-    let mut s = initialized(&fmu, "bad", &[], &[]);
-    let road = vr(&fmu, "road.elevation");
-    let mass = vr(&fmu, "sprung_mass");
-    let theta = vr(&fmu, "hydraulic_scale");
-    s.do_step(0.0, 1e-3).unwrap();
+/// The variables of one FMU the shared cases aim at.
+struct Targets {
+    /// a Real input
+    input: u32,
+    /// a second Real input (the NaN is put in the second of two values)
+    other_input: u32,
+    /// a Real output
+    output: u32,
+    /// a fixed Real parameter
+    fixed: u32,
+    /// a variable that is not Real
+    not_real: u32,
+    /// whether it declares canInterpolateInputs
+    takes_derivatives: bool,
+}
+
+/// The bad arguments every FMU of the layer must refuse alike, on an instance that has taken
+/// one step from 0 (so its time is 1e-3); returns how many were checked.
+fn shared_cases(s: &mut Slave, t: &Targets) -> usize {
     let one = [1.0f64];
+    let (input, output) = (t.input, t.output);
     let mut cases = 0;
     // SAFETY (all closures below): the pointers are either valid or deliberately NULL, which
     // the FMU must detect before reading.
     let mut check =
         |what: &str,
          f: &dyn Fn(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status| {
-            refused(&mut s, what, f);
+            refused(s, what, f);
             cases += 1;
         };
     check("NULL value-reference array", &|c, f| unsafe {
         (f.set_real)(c, std::ptr::null(), 1, one.as_ptr())
     });
     check("NULL value array", &|c, f| unsafe {
-        (f.set_real)(c, &road, 1, std::ptr::null())
+        (f.set_real)(c, &input, 1, std::ptr::null())
     });
     check("NULL output array", &|c, f| unsafe {
-        (f.get_real)(c, &road, 1, std::ptr::null_mut())
+        (f.get_real)(c, &output, 1, std::ptr::null_mut())
     });
     check("unknown value reference (set)", &|c, f| unsafe {
         (f.set_real)(c, &9999, 1, one.as_ptr())
     });
     check("unknown value reference (get)", &|c, f| unsafe {
         let mut buffer = [0.0f64; 2];
-        (f.get_real)(c, [road, 9999].as_ptr(), 2, buffer.as_mut_ptr())
+        (f.get_real)(c, [output, 9999].as_ptr(), 2, buffer.as_mut_ptr())
     });
-    check("a Boolean variable through fmi2SetReal", &|c, f| unsafe {
-        (f.set_real)(c, &126, 1, one.as_ptr())
-    });
+    check(
+        "a variable of another type through fmi2SetReal",
+        &|c, f| unsafe { (f.set_real)(c, &t.not_real, 1, one.as_ptr()) },
+    );
     check("NaN input", &|c, f| unsafe {
-        (f.set_real)(c, &road, 1, &f64::NAN)
+        (f.set_real)(c, &input, 1, &f64::NAN)
     });
     check("infinite input", &|c, f| unsafe {
-        (f.set_real)(c, &road, 1, &f64::INFINITY)
+        (f.set_real)(c, &input, 1, &f64::NEG_INFINITY)
     });
     check("NaN in the second of two values", &|c, f| unsafe {
-        (f.set_real)(c, [road, road].as_ptr(), 2, [0.01, f64::NAN].as_ptr())
+        (f.set_real)(
+            c,
+            [input, t.other_input].as_ptr(),
+            2,
+            [0.01, f64::NAN].as_ptr(),
+        )
     });
     check("fixed parameter after initialisation", &|c, f| unsafe {
-        (f.set_real)(c, &mass, 1, [500.0].as_ptr())
+        (f.set_real)(c, &t.fixed, 1, [500.0].as_ptr())
     });
-    check("tunable parameter below its minimum", &|c, f| unsafe {
-        (f.set_real)(c, &theta, 1, [0.0].as_ptr())
-    });
-    check("tunable parameter NaN", &|c, f| unsafe {
-        (f.set_real)(c, &theta, 1, &f64::NAN)
+    check("an output set", &|c, f| unsafe {
+        (f.set_real)(c, &output, 1, one.as_ptr())
     });
     check("zero communication step", &|c, f| unsafe {
         (f.do_step)(c, 1e-3, 0.0, FMI2_TRUE)
@@ -130,19 +145,69 @@ fn bad_arguments_are_refused_with_a_message_and_change_nothing() {
             (f.serialized_fmu_state_size)(c, 0x1234 as Fmi2FmuState, &mut n)
         },
     );
-    check("derivative of an output", &|c, f| unsafe {
-        (f.set_real_input_derivatives)(c, &10, 1, [1].as_ptr(), one.as_ptr())
-    });
-    check("derivative of order 0", &|c, f| unsafe {
-        (f.set_real_input_derivatives)(c, &road, 1, [0].as_ptr(), one.as_ptr())
-    });
-    check("NaN input derivative", &|c, f| unsafe {
-        (f.set_real_input_derivatives)(c, &road, 1, [1].as_ptr(), &f64::NAN)
-    });
+    if t.takes_derivatives {
+        check("derivative of an output", &|c, f| unsafe {
+            (f.set_real_input_derivatives)(c, &output, 1, [1].as_ptr(), one.as_ptr())
+        });
+        check("derivative of order 0", &|c, f| unsafe {
+            (f.set_real_input_derivatives)(c, &input, 1, [0].as_ptr(), one.as_ptr())
+        });
+        check("NaN input derivative", &|c, f| unsafe {
+            (f.set_real_input_derivatives)(c, &input, 1, [1].as_ptr(), &f64::NAN)
+        });
+    } else {
+        check(
+            "input derivatives, which it declares it cannot take",
+            &|c, f| unsafe {
+                (f.set_real_input_derivatives)(c, &input, 1, [1].as_ptr(), one.as_ptr())
+            },
+        );
+    }
     check("NULL status out-pointer", &|c, f| unsafe {
         (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, std::ptr::null_mut())
     });
-    assert_eq!(cases, 29);
+    cases
+}
+
+fn stepped_once(model_identifier: &str) -> (active_suspension::import::Fmu, Slave) {
+    let fmu = active_suspension::import::Fmu::load(&active_suspension::package::fmu_path(
+        model_identifier,
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut s = fmu.instantiate("bad", true).unwrap();
+    s.setup_experiment(None, 0.0, None).unwrap();
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap();
+    s.do_step(0.0, 1e-3).unwrap();
+    (fmu, s)
+}
+
+#[test]
+fn bad_arguments_are_refused_with_a_message_and_change_nothing() {
+    let (fmu, mut s) = stepped_once("QuarterCarPlant");
+    let theta = vr(&fmu, "hydraulic_scale");
+    let mut cases = shared_cases(
+        &mut s,
+        &Targets {
+            input: vr(&fmu, "road.elevation"),
+            other_input: vr(&fmu, "valve.current"),
+            output: vr(&fmu, "body.position"),
+            fixed: vr(&fmu, "sprung_mass"),
+            not_real: vr(&fmu, "actuator_enabled"),
+            takes_derivatives: true,
+        },
+    );
+    // SAFETY: valid pointers to one element each.
+    refused(
+        &mut s,
+        "tunable parameter below its minimum",
+        |c, f| unsafe { (f.set_real)(c, &theta, 1, [0.0].as_ptr()) },
+    );
+    refused(&mut s, "tunable parameter NaN", |c, f| unsafe {
+        (f.set_real)(c, &theta, 1, &f64::NAN)
+    });
+    cases += 2;
+    assert_eq!(cases, 30);
     // The instance is still usable after all of that.
     s.do_step(1e-3, 1e-3).unwrap();
 }
@@ -267,95 +332,48 @@ fn exit_initialization_refuses_an_inconsistent_parameter_set_and_stays_usable() 
     s.do_step(0.0, 1e-3).unwrap();
 }
 
-/// The same kinds of bad argument on the controller FMU, which shares the layer but has its
-/// own variables: each answers fmi2Error with a message and changes nothing.
+/// The same bad arguments on the controller FMU, which shares the layer but has its own
+/// variables, plus its enumeration after initialisation.
 #[test]
 fn controller_bad_arguments_are_refused_with_a_message_and_change_nothing() {
-    let fmu = active_suspension::import::Fmu::load(&active_suspension::package::fmu_path(
-        "FuzzySmcController",
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
-    let mut s = fmu.instantiate("bad", true).unwrap();
-    s.setup_experiment(None, 0.0, None).unwrap();
-    s.enter_initialization_mode().unwrap();
-    s.exit_initialization_mode().unwrap();
-    let x1 = vr(&fmu, "body.position");
-    let x5 = vr(&fmu, "actuator.pressure");
-    let rho = vr(&fmu, "adaptation.rho");
+    let (fmu, mut s) = stepped_once("FuzzySmcController");
     let preset = vr(&fmu, "preset");
-    let flag = vr(&fmu, "command_override.enabled");
-    let u = vr(&fmu, "valve.current");
-    s.do_step(0.0, 1e-3).unwrap();
-    let one = [1.0f64];
-    let mut cases = 0;
-    // SAFETY (all closures below): the pointers are either valid or deliberately NULL, which
-    // the FMU must detect before reading.
-    let mut check =
-        |what: &str,
-         f: &dyn Fn(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status| {
-            refused(&mut s, what, f);
-            cases += 1;
-        };
-    check("NULL value-reference array", &|c, f| unsafe {
-        (f.set_real)(c, std::ptr::null(), 1, one.as_ptr())
-    });
-    check("NULL value array", &|c, f| unsafe {
-        (f.set_real)(c, &x1, 1, std::ptr::null())
-    });
-    check("NULL output array", &|c, f| unsafe {
-        (f.get_real)(c, &u, 1, std::ptr::null_mut())
-    });
-    check("unknown value reference", &|c, f| unsafe {
-        (f.set_real)(c, &9999, 1, one.as_ptr())
-    });
-    check("a Boolean variable through fmi2SetReal", &|c, f| unsafe {
-        (f.set_real)(c, &flag, 1, one.as_ptr())
-    });
-    check("NaN input", &|c, f| unsafe {
-        (f.set_real)(c, &x1, 1, &f64::NAN)
-    });
-    check("infinite pressure input", &|c, f| unsafe {
-        (f.set_real)(c, &x5, 1, &f64::NEG_INFINITY)
-    });
-    check("NaN in the second of two values", &|c, f| unsafe {
-        (f.set_real)(c, [x1, x5].as_ptr(), 2, [0.01, f64::NAN].as_ptr())
-    });
-    check("fixed parameter after initialisation", &|c, f| unsafe {
-        (f.set_real)(c, &rho, 1, [1e12].as_ptr())
-    });
-    check("preset after initialisation", &|c, f| unsafe {
+    let mut cases = shared_cases(
+        &mut s,
+        &Targets {
+            input: vr(&fmu, "body.position"),
+            other_input: vr(&fmu, "actuator.pressure"),
+            output: vr(&fmu, "valve.current"),
+            fixed: vr(&fmu, "adaptation.rho"),
+            not_real: vr(&fmu, "command_override.enabled"),
+            takes_derivatives: false,
+        },
+    );
+    // SAFETY: a valid pointer to one element.
+    refused(&mut s, "preset after initialisation", |c, f| unsafe {
         (f.set_integer)(c, &preset, 1, [2].as_ptr())
     });
-    check("an output set", &|c, f| unsafe {
-        (f.set_real)(c, &u, 1, one.as_ptr())
-    });
-    check("zero communication step", &|c, f| unsafe {
-        (f.do_step)(c, 1e-3, 0.0, FMI2_TRUE)
-    });
-    check("NaN communication step", &|c, f| unsafe {
-        (f.do_step)(c, 1e-3, f64::NAN, FMI2_TRUE)
-    });
-    check("communication point in the past", &|c, f| unsafe {
-        (f.do_step)(c, 0.0, 1e-3, FMI2_TRUE)
-    });
-    check("unknown log category", &|c, f| unsafe {
-        let name = CString::new("logNoSuchThing").unwrap();
-        (f.set_debug_logging)(c, FMI2_TRUE, 1, [name.as_ptr()].as_ptr())
-    });
-    check("NULL FMU-state out-pointer", &|c, f| unsafe {
-        (f.get_fmu_state)(c, std::ptr::null_mut())
-    });
-    check("foreign FMU-state pointer", &|c, f| unsafe {
-        (f.set_fmu_state)(c, 0x1234 as Fmi2FmuState)
-    });
-    check(
-        "input derivatives, which it declares it cannot take",
-        &|c, f| unsafe { (f.set_real_input_derivatives)(c, &x1, 1, [1].as_ptr(), one.as_ptr()) },
+    cases += 1;
+    assert_eq!(cases, 27);
+    s.do_step(1e-3, 1e-3).unwrap();
+}
+
+/// The same bad arguments on the measures FMU.
+#[test]
+fn measures_bad_arguments_are_refused_with_a_message_and_change_nothing() {
+    let (fmu, mut s) = stepped_once("SuspensionMeasures");
+    let cases = shared_cases(
+        &mut s,
+        &Targets {
+            input: vr(&fmu, "body.acceleration"),
+            other_input: vr(&fmu, "tyre.deflection"),
+            output: vr(&fmu, "rms_body_acceleration"),
+            fixed: vr(&fmu, "sprung_mass"),
+            not_real: vr(&fmu, "samples"),
+            takes_derivatives: false,
+        },
     );
-    check("NULL status out-pointer", &|c, f| unsafe {
-        (f.get_real_status)(c, FMI2_LAST_SUCCESSFUL_TIME, std::ptr::null_mut())
-    });
-    assert_eq!(cases, 19);
+    assert_eq!(cases, 26);
     s.do_step(1e-3, 1e-3).unwrap();
 }
 
