@@ -99,7 +99,7 @@
     <!-- 20 --><ScalarVariable name="tyre_stiffness" valueReference="107" causality="parameter" variability="fixed" description="K_t: tyre stiffness">
       <Real unit="N/m" start="124660" min="0"/></ScalarVariable>
     <!-- 21 --><ScalarVariable name="travel_limit" valueReference="108" causality="parameter" variability="fixed" description="x_b: suspension travel limit, where the bump stops engage">
-      <Real unit="m" start="0.08" min="0"/></ScalarVariable>
+      <Real unit="m" start="0.08" min="1e-6"/></ScalarVariable>
     <!-- 22 --><ScalarVariable name="bump_stop_stiffness" valueReference="109" causality="parameter" variability="fixed" description="k_bs: bump-stop stiffness beyond the travel limit (assumed, model-spec.md)">
       <Real unit="N/m" start="1000000" min="0"/></ScalarVariable>
     <!-- 23 --><ScalarVariable name="piston_area" valueReference="110" causality="parameter" variability="fixed" description="A: actuator piston area">
@@ -136,6 +136,12 @@
       <Real unit="m" start="0"/></ScalarVariable>
     <!-- 39 --><ScalarVariable name="actuator_enabled" valueReference="126" causality="parameter" variability="fixed" description="false: passive quarter car (F = 0, x5 and x6 stay 0), the baseline for every active result">
       <Boolean start="true"/></ScalarVariable>
+
+    <!-- outputs added after the parameters, so that the indices above stay as they were -->
+    <!-- 40 --><ScalarVariable name="tyre.dynamic_load_ratio" valueReference="20" causality="output" variability="continuous" description="K_t (r - x2) / ((M_s + M_u) g): dynamic tyre load over the static load; -1 means the tyre is fully unloaded">
+      <Real/></ScalarVariable>
+    <!-- 41 --><ScalarVariable name="suspension.travel_ratio" valueReference="21" causality="output" variability="continuous" description="d / x_b: suspension deflection over the travel limit; beyond +-1 the bump stop is engaged">
+      <Real/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -150,6 +156,8 @@
       <Unknown index="10" dependencies=""/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies="1" dependenciesKind="constant"/>
+      <Unknown index="40" dependencies="1" dependenciesKind="constant"/>
+      <Unknown index="41" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -162,6 +170,8 @@
       <Unknown index="10"/>
       <Unknown index="11"/>
       <Unknown index="12"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -2,7 +2,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="SuspensionMeasures"
-  guid="{7d05ba90-9dd3-466d-9db1-eb74eff8f61e}"
+  guid="{5b0f3c52-8d1e-4c3a-9a57-7e2d4f6b9c11}"
   description="Running performance measures of model-spec.md section 5 over the communication points of a co-simulation: RMS, peak and ISO 2631-1 Wk-weighted body acceleration, working space, road holding, actuator effort"
   author="active-suspension project"
   version="0.1.0"
@@ -25,8 +25,6 @@
 
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
-    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
-    <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="m"><BaseUnit m="1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
     <Unit name="mA"><BaseUnit A="1" factor="0.001"/></Unit>
@@ -58,66 +56,59 @@
       <Real unit="mA" start="0"/></ScalarVariable>
     <!-- 7 --><ScalarVariable name="adaptation.estimate" valueReference="6" causality="input" variability="continuous" description="theta_hat from the controller">
       <Real start="0"/></ScalarVariable>
+    <!-- 8 --><ScalarVariable name="tyre.dynamic_load_ratio" valueReference="7" causality="input" variability="continuous" description="K_t (r - x2) / ((M_s + M_u) g) from the plant, which holds the vehicle's parameters">
+      <Real start="0"/></ScalarVariable>
+    <!-- 9 --><ScalarVariable name="suspension.travel_ratio" valueReference="8" causality="input" variability="continuous" description="d / x_b from the plant">
+      <Real start="0"/></ScalarVariable>
 
-    <!-- 8 --><ScalarVariable name="rms_body_acceleration" valueReference="10" causality="output" variability="continuous" description="RMS body acceleration">
+    <!-- 10 --><ScalarVariable name="rms_body_acceleration" valueReference="10" causality="output" variability="continuous" description="RMS body acceleration">
       <Real unit="m/s2"/></ScalarVariable>
-    <!-- 9 --><ScalarVariable name="peak_body_acceleration" valueReference="11" causality="output" variability="continuous" description="peak |body acceleration|">
+    <!-- 11 --><ScalarVariable name="peak_body_acceleration" valueReference="11" causality="output" variability="continuous" description="peak |body acceleration|">
       <Real unit="m/s2"/></ScalarVariable>
-    <!-- 10 --><ScalarVariable name="wk_rms_body_acceleration" valueReference="12" causality="output" variability="continuous" description="ISO 2631-1 Wk-weighted RMS body acceleration (Wk filter, input held over each step)">
+    <!-- 12 --><ScalarVariable name="wk_rms_body_acceleration" valueReference="12" causality="output" variability="continuous" description="ISO 2631-1 Wk-weighted RMS body acceleration (Wk filter, input held over each step)">
       <Real unit="m/s2"/></ScalarVariable>
-    <!-- 11 --><ScalarVariable name="peak_suspension_deflection" valueReference="13" causality="output" variability="continuous" description="suspension working space: peak |d|">
+    <!-- 13 --><ScalarVariable name="peak_suspension_deflection" valueReference="13" causality="output" variability="continuous" description="suspension working space: peak |d|">
       <Real unit="m"/></ScalarVariable>
-    <!-- 12 --><ScalarVariable name="working_space_used" valueReference="14" causality="output" variability="continuous" description="peak |d| / travel_limit">
+    <!-- 14 --><ScalarVariable name="working_space_used" valueReference="14" causality="output" variability="continuous" description="peak |d| / x_b">
       <Real/></ScalarVariable>
-    <!-- 13 --><ScalarVariable name="rms_tyre_deflection" valueReference="15" causality="output" variability="continuous" description="RMS tyre deflection">
+    <!-- 15 --><ScalarVariable name="rms_tyre_deflection" valueReference="15" causality="output" variability="continuous" description="RMS tyre deflection">
       <Real unit="m"/></ScalarVariable>
-    <!-- 14 --><ScalarVariable name="peak_dynamic_tyre_load_ratio" valueReference="16" causality="output" variability="continuous" description="peak K_t |x2 - r| / ((M_s + M_u) g)">
+    <!-- 16 --><ScalarVariable name="peak_dynamic_tyre_load_ratio" valueReference="16" causality="output" variability="continuous" description="peak K_t |x2 - r| / ((M_s + M_u) g)">
       <Real/></ScalarVariable>
-    <!-- 15 --><ScalarVariable name="rms_dynamic_tyre_load_ratio" valueReference="17" causality="output" variability="continuous" description="RMS of K_t |x2 - r| / ((M_s + M_u) g)">
+    <!-- 17 --><ScalarVariable name="rms_dynamic_tyre_load_ratio" valueReference="17" causality="output" variability="continuous" description="RMS of K_t |x2 - r| / ((M_s + M_u) g)">
       <Real/></ScalarVariable>
-    <!-- 16 --><ScalarVariable name="peak_actuator_force" valueReference="18" causality="output" variability="continuous" description="actuator effort: peak A |x5|">
+    <!-- 18 --><ScalarVariable name="peak_actuator_force" valueReference="18" causality="output" variability="continuous" description="actuator effort: peak A |x5|">
       <Real unit="N"/></ScalarVariable>
-    <!-- 17 --><ScalarVariable name="peak_valve_current" valueReference="19" causality="output" variability="continuous" description="actuator effort: peak |u|">
+    <!-- 19 --><ScalarVariable name="peak_valve_current" valueReference="19" causality="output" variability="continuous" description="actuator effort: peak |u|">
       <Real unit="mA"/></ScalarVariable>
-    <!-- 18 --><ScalarVariable name="final_estimate" valueReference="20" causality="output" variability="continuous" description="theta_hat at the latest communication point">
+    <!-- 20 --><ScalarVariable name="final_estimate" valueReference="20" causality="output" variability="continuous" description="theta_hat at the latest communication point">
       <Real/></ScalarVariable>
-    <!-- 19 --><ScalarVariable name="body_position_min" valueReference="21" causality="output" variability="continuous" description="lowest body displacement">
+    <!-- 21 --><ScalarVariable name="body_position_min" valueReference="21" causality="output" variability="continuous" description="lowest body displacement">
       <Real unit="m"/></ScalarVariable>
-    <!-- 20 --><ScalarVariable name="body_position_max" valueReference="22" causality="output" variability="continuous" description="highest body displacement">
+    <!-- 22 --><ScalarVariable name="body_position_max" valueReference="22" causality="output" variability="continuous" description="highest body displacement">
       <Real unit="m"/></ScalarVariable>
-    <!-- 21 --><ScalarVariable name="samples" valueReference="23" causality="output" variability="discrete" description="number of communication points the measures are taken over (those after the start)">
+    <!-- 23 --><ScalarVariable name="samples" valueReference="23" causality="output" variability="discrete" description="number of communication points the measures are taken over (those after the start)">
       <Integer/></ScalarVariable>
-
-    <!-- 22 --><ScalarVariable name="sprung_mass" valueReference="100" causality="parameter" variability="fixed" description="M_s of the plant measured (for the static tyre load)">
-      <Real unit="kg" start="443" min="1e-9"/></ScalarVariable>
-    <!-- 23 --><ScalarVariable name="unsprung_mass" valueReference="101" causality="parameter" variability="fixed" description="M_u of the plant measured">
-      <Real unit="kg" start="40" min="1e-9"/></ScalarVariable>
-    <!-- 24 --><ScalarVariable name="tyre_stiffness" valueReference="102" causality="parameter" variability="fixed" description="K_t of the plant measured">
-      <Real unit="N/m" start="124660" min="1e-9"/></ScalarVariable>
-    <!-- 25 --><ScalarVariable name="travel_limit" valueReference="103" causality="parameter" variability="fixed" description="x_b of the plant measured">
-      <Real unit="m" start="0.08" min="1e-9"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="8" dependencies="1" dependenciesKind="dependent"/>
-      <Unknown index="9" dependencies="1" dependenciesKind="dependent"/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies="3" dependenciesKind="dependent"/>
-      <Unknown index="12" dependencies="3" dependenciesKind="dependent"/>
-      <Unknown index="13" dependencies="4" dependenciesKind="dependent"/>
-      <Unknown index="14" dependencies="4" dependenciesKind="dependent"/>
+      <Unknown index="10" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="11" dependencies="1" dependenciesKind="dependent"/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="14" dependencies="9" dependenciesKind="dependent"/>
       <Unknown index="15" dependencies="4" dependenciesKind="dependent"/>
-      <Unknown index="16" dependencies="5" dependenciesKind="dependent"/>
-      <Unknown index="17" dependencies="6" dependenciesKind="dependent"/>
-      <Unknown index="18" dependencies="7" dependenciesKind="dependent"/>
-      <Unknown index="19" dependencies="2" dependenciesKind="dependent"/>
-      <Unknown index="20" dependencies="2" dependenciesKind="dependent"/>
-      <Unknown index="21" dependencies=""/>
+      <Unknown index="16" dependencies="8" dependenciesKind="dependent"/>
+      <Unknown index="17" dependencies="8" dependenciesKind="dependent"/>
+      <Unknown index="18" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="19" dependencies="6" dependenciesKind="dependent"/>
+      <Unknown index="20" dependencies="7" dependenciesKind="dependent"/>
+      <Unknown index="21" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="22" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="23" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
       <Unknown index="10"/>
       <Unknown index="11"/>
       <Unknown index="12"/>
@@ -130,6 +121,8 @@
       <Unknown index="19"/>
       <Unknown index="20"/>
       <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -38,8 +38,8 @@ struct Targets {
     other_input: u32,
     /// a Real output
     output: u32,
-    /// a fixed Real parameter
-    fixed: u32,
+    /// a fixed Real parameter, where it has one
+    fixed: Option<u32>,
     /// a variable that is not Real
     not_real: u32,
     /// whether it declares canInterpolateInputs
@@ -94,9 +94,11 @@ fn shared_cases(s: &mut Slave, t: &Targets) -> usize {
             [0.01, f64::NAN].as_ptr(),
         )
     });
-    check("fixed parameter after initialisation", &|c, f| unsafe {
-        (f.set_real)(c, &t.fixed, 1, [500.0].as_ptr())
-    });
+    if let Some(fixed) = t.fixed {
+        check("fixed parameter after initialisation", &|c, f| unsafe {
+            (f.set_real)(c, &fixed, 1, [500.0].as_ptr())
+        });
+    }
     check("an output set", &|c, f| unsafe {
         (f.set_real)(c, &output, 1, one.as_ptr())
     });
@@ -192,7 +194,7 @@ fn bad_arguments_are_refused_with_a_message_and_change_nothing() {
             input: vr(&fmu, "road.elevation"),
             other_input: vr(&fmu, "valve.current"),
             output: vr(&fmu, "body.position"),
-            fixed: vr(&fmu, "sprung_mass"),
+            fixed: Some(vr(&fmu, "sprung_mass")),
             not_real: vr(&fmu, "actuator_enabled"),
             takes_derivatives: true,
         },
@@ -344,7 +346,7 @@ fn controller_bad_arguments_are_refused_with_a_message_and_change_nothing() {
             input: vr(&fmu, "body.position"),
             other_input: vr(&fmu, "actuator.pressure"),
             output: vr(&fmu, "valve.current"),
-            fixed: vr(&fmu, "adaptation.rho"),
+            fixed: Some(vr(&fmu, "adaptation.rho")),
             not_real: vr(&fmu, "command_override.enabled"),
             takes_derivatives: false,
         },
@@ -358,7 +360,7 @@ fn controller_bad_arguments_are_refused_with_a_message_and_change_nothing() {
     s.do_step(1e-3, 1e-3).unwrap();
 }
 
-/// The same bad arguments on the measures FMU.
+/// The same bad arguments on the measures FMU (it has no parameter to set after initialisation).
 #[test]
 fn measures_bad_arguments_are_refused_with_a_message_and_change_nothing() {
     let (fmu, mut s) = stepped_once("SuspensionMeasures");
@@ -368,12 +370,13 @@ fn measures_bad_arguments_are_refused_with_a_message_and_change_nothing() {
             input: vr(&fmu, "body.acceleration"),
             other_input: vr(&fmu, "tyre.deflection"),
             output: vr(&fmu, "rms_body_acceleration"),
-            fixed: vr(&fmu, "sprung_mass"),
+            // it has no parameters: the vehicle's come through the plant's outputs
+            fixed: None,
             not_real: vr(&fmu, "samples"),
             takes_derivatives: false,
         },
     );
-    assert_eq!(cases, 26);
+    assert_eq!(cases, 25);
     s.do_step(1e-3, 1e-3).unwrap();
 }
 

@@ -17,7 +17,7 @@ mod generated {
 pub use generated::*;
 
 use fmi2_export::{Experiment, Model, ModelLog, Step, StepFailure};
-use measures::{Accumulated, HeldStep, Sample, Vehicle, WkFilter, WK_ORDER};
+use measures::{Accumulated, HeldStep, Sample, WkFilter, WK_ORDER};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Serialize, Deserialize)]
@@ -41,15 +41,8 @@ fn sample(inputs: &Inputs) -> Sample {
         actuator_force: inputs.actuator_force,
         valve_current: inputs.valve_current,
         estimate: inputs.adaptation_estimate,
-    }
-}
-
-fn vehicle(p: &Parameters) -> Vehicle {
-    Vehicle {
-        sprung_mass: p.sprung_mass,
-        unsprung_mass: p.unsprung_mass,
-        tyre_stiffness: p.tyre_stiffness,
-        travel_limit: p.travel_limit,
+        dynamic_tyre_load_ratio: inputs.tyre_dynamic_load_ratio,
+        travel_ratio: inputs.suspension_travel_ratio,
     }
 }
 
@@ -61,8 +54,7 @@ impl RunningMeasures {
             return self.accumulated;
         }
         let weighted = WkFilter::new().output(&self.wk_state);
-        self.accumulated
-            .with(&sample(&vars.inputs), weighted, &vehicle(&vars.parameters))
+        self.accumulated.with(&sample(&vars.inputs), weighted)
     }
 }
 
@@ -91,13 +83,12 @@ impl Model for RunningMeasures {
 
     fn update_outputs(&self, vars: &mut Variables) {
         let m = self.current(vars);
-        let v = vehicle(&vars.parameters);
         let o = &mut vars.outputs;
         o.rms_body_acceleration = m.rms_body_acceleration();
         o.peak_body_acceleration = m.peak_body_acceleration;
         o.wk_rms_body_acceleration = m.wk_rms_body_acceleration();
         o.peak_suspension_deflection = m.peak_suspension_deflection;
-        o.working_space_used = m.peak_suspension_deflection / v.travel_limit;
+        o.working_space_used = m.peak_travel_ratio;
         o.rms_tyre_deflection = m.rms_tyre_deflection();
         o.peak_dynamic_tyre_load_ratio = m.peak_tyre_load_ratio;
         o.rms_dynamic_tyre_load_ratio = m.rms_tyre_load_ratio();

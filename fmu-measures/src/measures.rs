@@ -6,8 +6,6 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 
-pub const GRAVITY: f64 = 9.80665;
-
 /// Number of states of the Wk filter: four second-order sections.
 pub const WK_ORDER: usize = 8;
 
@@ -21,6 +19,10 @@ pub struct Sample {
     pub actuator_force: f64,
     pub valve_current: f64,
     pub estimate: f64,
+    /// K_t (r - x2) / ((M_s + M_u) g), from the plant, which holds the vehicle's parameters
+    pub dynamic_tyre_load_ratio: f64,
+    /// d / x_b
+    pub travel_ratio: f64,
 }
 
 /// Beyond this magnitude a signal's square would overflow a running sum: such a sample is
@@ -38,25 +40,11 @@ impl Sample {
             ("actuator.force", self.actuator_force),
             ("valve.current", self.valve_current),
             ("adaptation.estimate", self.estimate),
+            ("tyre.dynamic_load_ratio", self.dynamic_tyre_load_ratio),
+            ("suspension.travel_ratio", self.travel_ratio),
         ]
         .into_iter()
         .find(|(_, v)| !v.is_finite() || v.abs() > MEASURABLE)
-    }
-}
-
-/// What the static tyre load and the working space are measured against.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Vehicle {
-    pub sprung_mass: f64,
-    pub unsprung_mass: f64,
-    pub tyre_stiffness: f64,
-    pub travel_limit: f64,
-}
-
-impl Vehicle {
-    pub fn dynamic_tyre_load_ratio(&self, tyre_deflection: f64) -> f64 {
-        self.tyre_stiffness * tyre_deflection.abs()
-            / ((self.sprung_mass + self.unsprung_mass) * GRAVITY)
     }
 }
 
@@ -68,6 +56,7 @@ pub struct Accumulated {
     pub peak_body_acceleration: f64,
     pub sum_sq_weighted_acceleration: f64,
     pub peak_suspension_deflection: f64,
+    pub peak_travel_ratio: f64,
     pub sum_sq_tyre_deflection: f64,
     pub sum_sq_tyre_load_ratio: f64,
     pub peak_tyre_load_ratio: f64,
@@ -85,6 +74,7 @@ impl Default for Accumulated {
             peak_body_acceleration: 0.0,
             sum_sq_weighted_acceleration: 0.0,
             peak_suspension_deflection: 0.0,
+            peak_travel_ratio: 0.0,
             sum_sq_tyre_deflection: 0.0,
             sum_sq_tyre_load_ratio: 0.0,
             peak_tyre_load_ratio: 0.0,
@@ -98,8 +88,8 @@ impl Default for Accumulated {
 
 impl Accumulated {
     /// These sums with one more sample, whose Wk-weighted acceleration is `weighted`.
-    pub fn with(&self, s: &Sample, weighted: f64, vehicle: &Vehicle) -> Accumulated {
-        let load = vehicle.dynamic_tyre_load_ratio(s.tyre_deflection);
+    pub fn with(&self, s: &Sample, weighted: f64) -> Accumulated {
+        let load = s.dynamic_tyre_load_ratio.abs();
         Accumulated {
             samples: self.samples + 1,
             sum_sq_body_acceleration: self.sum_sq_body_acceleration + s.body_acceleration.powi(2),
@@ -108,6 +98,7 @@ impl Accumulated {
             peak_suspension_deflection: self
                 .peak_suspension_deflection
                 .max(s.suspension_deflection.abs()),
+            peak_travel_ratio: self.peak_travel_ratio.max(s.travel_ratio.abs()),
             sum_sq_tyre_deflection: self.sum_sq_tyre_deflection + s.tyre_deflection.powi(2),
             sum_sq_tyre_load_ratio: self.sum_sq_tyre_load_ratio + load.powi(2),
             peak_tyre_load_ratio: self.peak_tyre_load_ratio.max(load),

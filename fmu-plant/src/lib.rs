@@ -206,6 +206,8 @@ impl Model for QuarterCar {
         o.valve_position = self.spool;
         o.suspension_deflection = x[plant::BODY_POSITION] - x[plant::WHEEL_POSITION];
         o.tyre_deflection = x[plant::WHEEL_POSITION] - vars.inputs.road_elevation;
+        o.tyre_dynamic_load_ratio = physics.dynamic_tyre_load_ratio(o.tyre_deflection);
+        o.suspension_travel_ratio = o.suspension_deflection / physics.x_b;
     }
 
     fn do_step(

@@ -16,6 +16,9 @@ pub const BODY_VELOCITY: usize = 2;
 pub const WHEEL_VELOCITY: usize = 3;
 pub const PRESSURE: usize = 4;
 
+/// [m/s^2], for the static tyre load only: the model is written about static equilibrium.
+pub const STANDARD_GRAVITY: f64 = 9.80665;
+
 /// The parameters in the spec's symbols.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Physics {
@@ -153,6 +156,12 @@ impl Physics {
             (-f_p - self.k_t * (x[WHEEL_POSITION] - road) - force) / self.m_u,
             pressure_rate,
         )
+    }
+
+    /// K_t (r - x2) / ((M_s + M_u) g) from the tyre deflection x2 - r: the dynamic tyre load
+    /// over the static one (standard gravity), -1 when the tyre is fully unloaded.
+    pub fn dynamic_tyre_load_ratio(&self, tyre_deflection: f64) -> f64 {
+        -self.k_t * tyre_deflection / ((self.m_s + self.m_u) * STANDARD_GRAVITY)
     }
 
     /// Body acceleration dx3/dt (it does not depend on the road directly).

@@ -31,6 +31,9 @@ import reference_plant as rp  # noqa: E402
 
 INPUTS = ("road.elevation", "valve.current")
 OUTPUTS = rp.OUTPUT_NAMES
+# ratios the plant outputs with its own parameters; checked against the spec formulas below
+RATIO_OUTPUTS = ("tyre.dynamic_load_ratio", "suspension.travel_ratio")
+READ_OUTPUTS = OUTPUTS + RATIO_OUTPUTS
 REAL_PARAMETERS = [n for n in rp.PlantParams.names() if n != "actuator_enabled"] + [
     "integrator_tolerance"
 ]
@@ -85,11 +88,11 @@ def run_fmu(env, t, r, u=None, params: dict | None = None, integrator_tolerance=
             else:
                 fmu.setReal([v.valueReference], [float(value)])
         vr_in = [vars_[n].valueReference for n in INPUTS]
-        vr_out = [vars_[n].valueReference for n in OUTPUTS]
+        vr_out = [vars_[n].valueReference for n in READ_OUTPUTS]
         fmu.setReal(vr_in, [float(r[0]), float(u[0])])
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
-        Y = np.empty((N + 1, len(OUTPUTS)))
+        Y = np.empty((N + 1, len(READ_OUTPUTS)))
         Y[0] = fmu.getReal(vr_out)
         for k in range(N):
             fmu.setReal(vr_in, [float(r[k]), float(u[k])])
@@ -105,7 +108,7 @@ def run_fmu(env, t, r, u=None, params: dict | None = None, integrator_tolerance=
         fmu.freeInstance()
         del callbacks
     out = {"time": t}
-    for i, n in enumerate(OUTPUTS):
+    for i, n in enumerate(READ_OUTPUTS):
         out[n] = Y[:, i]
     return out
 
@@ -171,7 +174,7 @@ def test_interface_and_defaults(fmu_env):
     for n in INPUTS:
         assert n in vars_, n
         assert vars_[n].causality == "input" and vars_[n].type == "Real"
-    for n in OUTPUTS:
+    for n in READ_OUTPUTS:
         assert n in vars_, n
         assert vars_[n].causality == "output" and vars_[n].type == "Real"
     defaults = rp.PlantParams()
@@ -284,6 +287,13 @@ def check_consistency(out, params: rp.PlantParams, r_held):
     assert np.max(np.abs(out["tyre.deflection"] - (out["wheel.position"] - r_held))) < 1e-12
     assert np.max(np.abs(out["actuator.force"] - A * out["actuator.pressure"])) <= (
         1e-12 * max(1.0, float(np.max(np.abs(out["actuator.force"])))))
+    # spec section 5: dynamic tyre load over the static load, standard gravity
+    load = (params.tyre_stiffness * (r_held - out["wheel.position"])
+            / ((params.sprung_mass + params.unsprung_mass) * 9.80665))
+    assert np.max(np.abs(out["tyre.dynamic_load_ratio"] - load)) <= (
+        1e-12 * max(1.0, float(np.max(np.abs(load)))))
+    assert np.max(np.abs(out["suspension.travel_ratio"]
+                         - out["suspension.deflection"] / params.travel_limit)) < 1e-12
 
 
 def held_road(r):

@@ -301,12 +301,14 @@ def test_measures_fmu_validates_and_measures_a_sine(tmp_path):
             assert fmu.getInteger([vr["samples"]]) == [0]
             f, n = 5.0, 20000
             inputs = ["body.acceleration", "tyre.deflection", "suspension.deflection",
-                      "valve.current", "actuator.force", "body.position"]
+                      "valve.current", "actuator.force", "body.position",
+                      "tyre.dynamic_load_ratio", "suspension.travel_ratio"]
+            load = 124660 * 0.004 / ((443 + 40) * 9.80665)
             for k in range(n + 1):
                 t = k * STEP
                 fmu.setReal([vr[i] for i in inputs],
                             [math.sin(2 * math.pi * f * t), -0.004, 0.01 * math.cos(t), 7.0,
-                             -1500.0, 0.02 * math.sin(t)])
+                             -1500.0, 0.02 * math.sin(t), load, 0.125 * math.cos(t)])
                 if k < n:
                     fmu.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
             out = dict(zip(MEASURE_OUTPUTS, fmu.getReal([vr[m] for m in MEASURE_OUTPUTS])))
@@ -317,7 +319,6 @@ def test_measures_fmu_validates_and_measures_a_sine(tmp_path):
             # the 0.4 Hz high pass settles within the first seconds of 20
             assert abs(out["wk_rms_body_acceleration"] / wk_expected - 1) < 2e-3, \
                 (out["wk_rms_body_acceleration"], wk_expected)
-            load = 124660 * 0.004 / ((443 + 40) * 9.80665)
             assert abs(out["peak_dynamic_tyre_load_ratio"] - load) < 1e-12
             assert abs(out["rms_dynamic_tyre_load_ratio"] - load) < 1e-12
             assert abs(out["rms_tyre_deflection"] - 0.004) < 1e-15
