@@ -6,7 +6,7 @@ use crate::master::{Component, Connection, External, Master, Probe, Results, Set
 use crate::package::{fmu_path, package_all};
 use crate::road::Road;
 use crate::scenario::{ParameterValue, Scenario, DEFAULT_RECORD};
-use fmi2_description::{Causality, ValueKind};
+use fmi2_description::{Causality, ModelDescription, ValueKind};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -68,6 +68,44 @@ pub fn set_parameters(
         result.map_err(|e| format!("{key}: {e}"))?;
     }
     Ok(())
+}
+
+/// One connection of the same-name rule: the input `name` of component `to` fed by the output
+/// of the same name (and type) of component `from`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    pub from: usize,
+    pub to: usize,
+    pub name: String,
+}
+
+/// The same-name rule, which scenario runs and the SSP export both wire by: each input of one
+/// component fed by the output of the same name and type of the first other component that
+/// has one. Inputs no other component feeds are left out.
+pub fn same_name_links(descriptions: &[&ModelDescription]) -> Vec<Link> {
+    let mut links = Vec::new();
+    for (to, md) in descriptions.iter().enumerate() {
+        for input in md
+            .variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+        {
+            let source = descriptions.iter().enumerate().position(|(from, other)| {
+                from != to
+                    && other.variable_by_name(&input.name).is_some_and(|v| {
+                        v.causality == Causality::Output && v.kind() == input.kind()
+                    })
+            });
+            if let Some(from) = source {
+                links.push(Link {
+                    from,
+                    to,
+                    name: input.name.clone(),
+                });
+            }
+        }
+    }
+    links
 }
 
 /// Whether the output `name` depends directly on an input, as the ModelStructure declares
@@ -227,29 +265,28 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
 
     // Connections by matching names: each input of one component fed by the output of the
     // same name of another; then the scenario's explicit ones (which replace a match).
+    let descriptions: Vec<&ModelDescription> = fmus.iter().map(|f| &f.description).collect();
     let mut connections: Vec<Connection> = Vec::new();
-    for (to, fmu) in fmus.iter().enumerate() {
-        for input in fmu.names_with_causality(Causality::Input) {
-            for (from, source) in fmus.iter().enumerate() {
-                if from == to {
-                    continue;
-                }
-                if let Some(v) = source.description.variable_by_name(&input) {
-                    let (Some(target), true) = (
-                        fmu.description.variable_by_name(&input),
-                        v.causality == Causality::Output && v.kind() == Some(ValueKind::Real),
-                    ) else {
-                        continue;
-                    };
-                    connections.push(Connection {
-                        from: (from, v.value_reference),
-                        to: (to, target.value_reference),
-                        feedthrough: feeds_through(source, &input),
-                        label: format!("{}:{input} -> {}:{input}", names[from], names[to]),
-                    });
-                }
-            }
+    for link in same_name_links(&descriptions) {
+        let (Some(source), Some(target)) = (
+            fmus[link.from].description.variable_by_name(&link.name),
+            fmus[link.to].description.variable_by_name(&link.name),
+        ) else {
+            continue;
+        };
+        // the master connects Real variables
+        if source.kind() != Some(ValueKind::Real) {
+            continue;
         }
+        connections.push(Connection {
+            from: (link.from, source.value_reference),
+            to: (link.to, target.value_reference),
+            feedthrough: feeds_through(fmus[link.from], &link.name),
+            label: format!(
+                "{}:{} -> {}:{}",
+                names[link.from], link.name, names[link.to], link.name
+            ),
+        });
     }
     for (i, c) in scenario.connections.iter().enumerate() {
         let ctx = format!("connection[{i}]");

@@ -11,7 +11,9 @@ pub mod ssd;
 use crate::import::Fmu;
 use crate::master::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
 use crate::scenario::{ParameterValue, Scenario};
-use crate::system::{feeds_through, instantiate_for_run, set_parameters, ROAD_INPUT};
+use crate::system::{
+    feeds_through, instantiate_for_run, same_name_links, set_parameters, ROAD_INPUT,
+};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
 use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
@@ -103,6 +105,8 @@ pub fn describe(
     }
     let unit_names: Vec<String> = units.iter().map(|u| u.name.clone()).collect();
 
+    let mds: Vec<&ModelDescription> = descriptions.iter().map(|d| &d.2).collect();
+    let links = same_name_links(&mds);
     let mut connections = Vec::new();
     let mut system_inputs: BTreeMap<String, Connector> = BTreeMap::new();
     let mut system_outputs = Vec::new();
@@ -114,17 +118,12 @@ pub fn describe(
             .iter()
             .filter(|v| v.causality == Causality::Input)
         {
-            let source = descriptions
+            let source = links
                 .iter()
-                .enumerate()
-                .find(|(from, (_, _, other))| {
-                    *from != to
-                        && other.variable_by_name(&input.name).is_some_and(|v| {
-                            v.causality == Causality::Output && v.kind() == input.kind()
-                        })
-                });
+                .find(|l| l.to == to && l.name == input.name)
+                .map(|l| &descriptions[l.from].0);
             connections.push(match source {
-                Some((_, (from_name, _, _))) => SsdConnection {
+                Some(from_name) => SsdConnection {
                     start_element: Some(from_name.clone()),
                     start_connector: input.name.clone(),
                     end_element: Some(name.clone()),
