@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="FuzzySmcController"
   guid="{7c1b5e0a-3d52-4f6e-9a41-2b8f0d6c9e17}"
-  description="Takagi-Sugeno fuzzy sliding-mode force command with an adaptive inner loop that turns it into the servo-valve current; model-spec.md section 3. Sampled: u is computed from the inputs at each communication point and held over the step"
+  description="Takagi-Sugeno fuzzy sliding-mode force command with an adaptive inner loop that turns it into the servo-valve current; docs/model.md. Sampled: u is computed from the inputs at each communication point and held over the step"
   author="active-suspension project"
   version="0.1.0"
   generationTool="hand-written; checked and compiled into the FMU by fmi2-description"
@@ -49,9 +49,10 @@
   <TypeDefinitions>
     <SimpleType name="Preset" description="Which controller design is in effect">
       <Enumeration>
-        <Item name="tuned" value="1" description="model-spec.md section 3 tuned values: stable surface, W = 60 m/s2, boundary layer, spool-lag compensation, 20 mA limit"/>
+        <Item name="tuned" value="1" description="The earlier tuned design: poles -6.28 and -30 +- 51.96j, W = 60 m/s2, boundary layer, paper's equivalent control (eta = 1) cancelling the square-root damper, spool-lag compensation, 20 mA limit; keeps a +-3.1 kN limit cycle at its force limit (docs/controller.md)"/>
         <Item name="paper" value="2" description="The paper's values: c = (1, 6, 8), W = 1, sgn(s), no compensation, no limit"/>
-        <Item name="custom" value="3" description="The custom.* parameters"/>
+        <Item name="custom" value="3" description="The custom.* parameters (they start at the comfort values)"/>
+        <Item name="comfort" value="4" description="The default: poles -2286 and -0.67 +- 14.9j, W = 1435 m/s2, boundary layer phi = 4.353 m/s, no equivalent control (eta = 0), no damper cancellation, spool-lag compensation, 20 mA limit; brings the body to rest"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="SwitchingLaw" description="The switching function sigma(s)">
@@ -63,8 +64,8 @@
   </TypeDefinitions>
 
   <LogCategories>
-    <Category name="logEvents" description="Design check (sliding-surface poles, reaching margin), settings in effect"/>
-    <Category name="logStatusWarning" description="Warnings: unstable sliding surface, insufficient reaching gain, inputs beyond the plausible range"/>
+    <Category name="logEvents" description="Operating events (status OK): design in effect, design check (sliding-surface poles, an unstable surface, a negative reaching margin), inputs back in range"/>
+    <Category name="logStatusWarning" description="Warnings (results to distrust): inputs beyond the plausible range, clamped to it"/>
     <Category name="logStatusDiscard" description="Steps the FMU could not complete"/>
     <Category name="logStatusError" description="Refused calls and failed initialisation"/>
     <Category name="logStatusFatal" description="Unrecoverable faults"/>
@@ -126,35 +127,35 @@
       <Real /></ScalarVariable>
     <!-- 26 --><ScalarVariable name="rule[7].weight" valueReference="36" causality="output" variability="continuous" description="lambda_7: normalised weight of rule 7 at the current deflection (0 for rules beyond rules.count)">
       <Real /></ScalarVariable>
-    <!-- 27 --><ScalarVariable name="preset" valueReference="100" causality="parameter" variability="fixed" description="Controller design in effect: tuned (model-spec.md section 3, the default), paper (the paper&#x27;s values), or custom (the custom.* parameters). The values in effect are the design.* calculated parameters">
-      <Enumeration declaredType="Preset" start="1"/></ScalarVariable>
-    <!-- 28 --><ScalarVariable name="custom.surface_c1" valueReference="110" causality="parameter" variability="fixed" description="c1: sliding-surface coefficient of x1 (used when preset = custom; starts at the tuned value)">
-      <Real unit="1/s" start="291.13"/></ScalarVariable>
-    <!-- 29 --><ScalarVariable name="custom.surface_c2" valueReference="111" causality="parameter" variability="fixed" description="c2: sliding-surface coefficient of x2 (used when preset = custom; starts at the tuned value)">
-      <Real unit="1/s" start="-213.78"/></ScalarVariable>
-    <!-- 30 --><ScalarVariable name="custom.surface_c3" valueReference="112" causality="parameter" variability="fixed" description="c3: sliding-surface coefficient of x3 (x4 has coefficient 1) (used when preset = custom; starts at the tuned value)">
-      <Real start="51.19"/></ScalarVariable>
-    <!-- 31 --><ScalarVariable name="custom.reaching_gain" valueReference="113" causality="parameter" variability="fixed" description="W: switching gain; sliding is reached only if W &gt; K_t h / M_u (used when preset = custom; starts at the tuned value)">
-      <Real unit="m/s2" start="60" min="0"/></ScalarVariable>
-    <!-- 32 --><ScalarVariable name="custom.switching_law" valueReference="114" causality="parameter" variability="fixed" description="sigma(s): sign (the paper) or boundaryLayer, sat(s/phi) (used when preset = custom; starts at the tuned value)">
+    <!-- 27 --><ScalarVariable name="preset" valueReference="100" causality="parameter" variability="fixed" description="Controller design in effect: comfort (4, the default), tuned (1), paper (2, the paper&#x27;s values) or custom (3, the custom.* parameters); docs/controller.md compares them. The values in effect are the design.* calculated parameters">
+      <Enumeration declaredType="Preset" start="4"/></ScalarVariable>
+    <!-- 28 --><ScalarVariable name="custom.surface_c1" valueReference="110" causality="parameter" variability="fixed" description="c1: sliding-surface coefficient of x1 (used when preset = custom; starts at the comfort value)">
+      <Real unit="1/s" start="34490"/></ScalarVariable>
+    <!-- 29 --><ScalarVariable name="custom.surface_c2" valueReference="111" causality="parameter" variability="fixed" description="c2: sliding-surface coefficient of x2 (used when preset = custom; starts at the comfort value)">
+      <Real unit="1/s" start="-40294"/></ScalarVariable>
+    <!-- 30 --><ScalarVariable name="custom.surface_c3" valueReference="112" causality="parameter" variability="fixed" description="c3: sliding-surface coefficient of x3 (x4 has coefficient 1) (used when preset = custom; starts at the comfort value)">
+      <Real start="221.25"/></ScalarVariable>
+    <!-- 31 --><ScalarVariable name="custom.reaching_gain" valueReference="113" causality="parameter" variability="fixed" description="W: switching gain; sliding is reached only if W &gt; K_t h / M_u (used when preset = custom; starts at the comfort value)">
+      <Real unit="m/s2" start="1435" min="0"/></ScalarVariable>
+    <!-- 32 --><ScalarVariable name="custom.switching_law" valueReference="114" causality="parameter" variability="fixed" description="sigma(s): sign (the paper) or boundaryLayer, sat(s/phi) (used when preset = custom; starts at the comfort value)">
       <Enumeration declaredType="SwitchingLaw" start="2"/></ScalarVariable>
-    <!-- 33 --><ScalarVariable name="custom.boundary_layer" valueReference="115" causality="parameter" variability="fixed" description="phi: boundary-layer width of sat(s/phi) (used when preset = custom; starts at the tuned value)">
-      <Real unit="m/s" start="0.5" min="0"/></ScalarVariable>
-    <!-- 34 --><ScalarVariable name="custom.cancel_sqrt_damper" valueReference="116" causality="parameter" variability="fixed" description="true: the rule consequents G_i include the square-root damper C_n sqrt(|dv|) sgn(dv) (used when preset = custom; starts at the tuned value)">
+    <!-- 33 --><ScalarVariable name="custom.boundary_layer" valueReference="115" causality="parameter" variability="fixed" description="phi: boundary-layer width of sat(s/phi) (used when preset = custom; starts at the comfort value)">
+      <Real unit="m/s" start="4.353" min="0"/></ScalarVariable>
+    <!-- 34 --><ScalarVariable name="custom.cancel_sqrt_damper" valueReference="116" causality="parameter" variability="fixed" description="true: the rule consequents G_i include the square-root damper C_n sqrt(|dv|) sgn(dv) (used when preset = custom; starts at the comfort value)">
+      <Boolean start="false"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="custom.compensate_spool_lag" valueReference="117" causality="parameter" variability="fixed" description="true: u = (x6 + tau k6 (x6_d - x6)) / k; false: u = x6_d / k (the paper, spool lag ignored) (used when preset = custom; starts at the comfort value)">
       <Boolean start="true"/></ScalarVariable>
-    <!-- 35 --><ScalarVariable name="custom.compensate_spool_lag" valueReference="117" causality="parameter" variability="fixed" description="true: u = (x6 + tau k6 (x6_d - x6)) / k; false: u = x6_d / k (the paper, spool lag ignored) (used when preset = custom; starts at the tuned value)">
-      <Boolean start="true"/></ScalarVariable>
-    <!-- 36 --><ScalarVariable name="custom.spool_lag_gain" valueReference="118" causality="parameter" variability="fixed" description="k6: bandwidth of the spool-lag compensation (used when preset = custom; starts at the tuned value)">
+    <!-- 36 --><ScalarVariable name="custom.spool_lag_gain" valueReference="118" causality="parameter" variability="fixed" description="k6: bandwidth of the spool-lag compensation (used when preset = custom; starts at the comfort value)">
       <Real unit="1/s" start="400" min="0"/></ScalarVariable>
-    <!-- 37 --><ScalarVariable name="custom.limit_current" valueReference="119" causality="parameter" variability="fixed" description="true: |u| &lt;= current_limit (used when preset = custom; starts at the tuned value)">
+    <!-- 37 --><ScalarVariable name="custom.limit_current" valueReference="119" causality="parameter" variability="fixed" description="true: |u| &lt;= current_limit (used when preset = custom; starts at the comfort value)">
       <Boolean start="true"/></ScalarVariable>
-    <!-- 38 --><ScalarVariable name="custom.current_limit" valueReference="120" causality="parameter" variability="fixed" description="u_max: servo-current limit (used when preset = custom; starts at the tuned value)">
+    <!-- 38 --><ScalarVariable name="custom.current_limit" valueReference="120" causality="parameter" variability="fixed" description="u_max: servo-current limit (used when preset = custom; starts at the comfort value)">
       <Real unit="mA" start="20" min="0"/></ScalarVariable>
-    <!-- 39 --><ScalarVariable name="custom.freeze_on_saturation" valueReference="121" causality="parameter" variability="fixed" description="true: theta_hat is frozen over a step whose v_c, x6_d or u saturate (used when preset = custom; starts at the tuned value)">
+    <!-- 39 --><ScalarVariable name="custom.freeze_on_saturation" valueReference="121" causality="parameter" variability="fixed" description="true: theta_hat is frozen over a step whose v_c, x6_d or u saturate (used when preset = custom; starts at the comfort value)">
       <Boolean start="true"/></ScalarVariable>
-    <!-- 40 --><ScalarVariable name="custom.estimate_min" valueReference="122" causality="parameter" variability="fixed" description="theta_min: lower projection bound of theta_hat (used when preset = custom; starts at the tuned value)">
+    <!-- 40 --><ScalarVariable name="custom.estimate_min" valueReference="122" causality="parameter" variability="fixed" description="theta_min: lower projection bound of theta_hat (used when preset = custom; starts at the comfort value)">
       <Real start="0.3" min="0"/></ScalarVariable>
-    <!-- 41 --><ScalarVariable name="custom.estimate_max" valueReference="123" causality="parameter" variability="fixed" description="theta_max: upper projection bound of theta_hat (used when preset = custom; starts at the tuned value)">
+    <!-- 41 --><ScalarVariable name="custom.estimate_max" valueReference="123" causality="parameter" variability="fixed" description="theta_max: upper projection bound of theta_hat (used when preset = custom; starts at the comfort value)">
       <Real start="3" min="0"/></ScalarVariable>
     <!-- 42 --><ScalarVariable name="design.surface_c1" valueReference="130" causality="calculatedParameter" variability="fixed" initial="calculated" description="c1: sliding-surface coefficient of x1 (in effect, from the preset)">
       <Real unit="1/s"/></ScalarVariable>
@@ -280,6 +281,10 @@
       <Real unit="m/s2"/></ScalarVariable>
     <!-- 103 --><ScalarVariable name="design.surface_stable" valueReference="248" causality="calculatedParameter" variability="fixed" initial="calculated" description="true when all three poles of the reduced-order sliding dynamics have negative real parts">
       <Boolean/></ScalarVariable>
+    <!-- 104 --><ScalarVariable name="custom.equivalent_control_weight" valueReference="124" causality="parameter" variability="fixed" description="eta: weight of the equivalent-control term c1 x3 + c2 x4 - (K_t/M_u) x2 in the force command, 1 in the paper&#x27;s law, 0 in comfort (used when preset = custom; starts at the comfort value)">
+      <Real start="0" min="0" max="1"/></ScalarVariable>
+    <!-- 105 --><ScalarVariable name="design.equivalent_control_weight" valueReference="144" causality="calculatedParameter" variability="fixed" initial="calculated" description="eta: weight of the equivalent-control term c1 x3 + c2 x4 - (K_t/M_u) x2 in the force command, 1 in the paper&#x27;s law, 0 in comfort (in effect, from the preset)">
+      <Real /></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -349,6 +354,7 @@
       <Unknown index="101"/>
       <Unknown index="102"/>
       <Unknown index="103"/>
+      <Unknown index="105"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="QuarterCarPlant"
   guid="{ea0189a5-64f5-4a87-88f3-9f86a976713a}"
-  description="Nonlinear quarter car with an electro-hydraulic actuator (load pressure, spool valve, servo current); model-spec.md section 2"
+  description="Nonlinear quarter car with an electro-hydraulic actuator (load pressure, spool valve, servo current); docs/model.md"
   author="active-suspension project"
   version="0.1.0"
   generationTool="hand-written; checked and compiled into the FMU by fmi2-description"
@@ -45,8 +45,8 @@
   </UnitDefinitions>
 
   <LogCategories>
-    <Category name="logEvents" description="Physical events: bump-stop contact and release, spool at its hard stop, integrator settings"/>
-    <Category name="logStatusWarning" description="Warnings: limits reached, values that keep the run going but deserve attention"/>
+    <Category name="logEvents" description="Operating events (status OK), on entry and on release: bump stop, spool at its hard stop, load pressure at the supply pressure, tyre lift-off and touch-down; integrator settings"/>
+    <Category name="logStatusWarning" description="Warnings (results to distrust): input derivatives of an order the FMU ignores"/>
     <Category name="logStatusDiscard" description="Steps the FMU could not complete"/>
     <Category name="logStatusError" description="Refused calls and failed initialisation"/>
     <Category name="logStatusFatal" description="Unrecoverable faults"/>
@@ -100,7 +100,7 @@
       <Real unit="N/m" start="124660" min="0"/></ScalarVariable>
     <!-- 21 --><ScalarVariable name="travel_limit" valueReference="108" causality="parameter" variability="fixed" description="x_b: suspension travel limit, where the bump stops engage">
       <Real unit="m" start="0.08" min="1e-6"/></ScalarVariable>
-    <!-- 22 --><ScalarVariable name="bump_stop_stiffness" valueReference="109" causality="parameter" variability="fixed" description="k_bs: bump-stop stiffness beyond the travel limit (assumed, model-spec.md)">
+    <!-- 22 --><ScalarVariable name="bump_stop_stiffness" valueReference="109" causality="parameter" variability="fixed" description="k_bs: bump-stop stiffness beyond the travel limit (assumed; docs/model.md)">
       <Real unit="N/m" start="1000000" min="0"/></ScalarVariable>
     <!-- 23 --><ScalarVariable name="piston_area" valueReference="110" causality="parameter" variability="fixed" description="A: actuator piston area">
       <Real unit="m2" start="3.35e-4" min="0"/></ScalarVariable>
@@ -138,10 +138,12 @@
       <Boolean start="true"/></ScalarVariable>
 
     <!-- outputs added after the parameters, so that the indices above stay as they were -->
-    <!-- 40 --><ScalarVariable name="tyre.dynamic_load_ratio" valueReference="20" causality="output" variability="continuous" description="K_t (r - x2) / ((M_s + M_u) g): dynamic tyre load over the static load; -1 means the tyre is fully unloaded">
+    <!-- 40 --><ScalarVariable name="tyre.dynamic_load_ratio" valueReference="20" causality="output" variability="continuous" description="F_t / ((M_s + M_u) g): dynamic tyre load over the static load, F_t = K_t (r - x2) while the tyre is on the road; -1 while the wheel is off the road (never below -1 with tyre_lift_off)">
       <Real/></ScalarVariable>
     <!-- 41 --><ScalarVariable name="suspension.travel_ratio" valueReference="21" causality="output" variability="continuous" description="d / x_b: suspension deflection over the travel limit; beyond +-1 the bump stop is engaged">
       <Real/></ScalarVariable>
+    <!-- 42 --><ScalarVariable name="tyre_lift_off" valueReference="127" causality="parameter" variability="fixed" description="true: unilateral tyre contact, F_t = max(K_t (r - x2), -(M_s + M_u) g): the tyre pushes but cannot pull, the wheel leaves the road when its static load is used up (lift-off and touch-down are logged events); false: the paper's linear tyre F_t = K_t (r - x2), which can pull the wheel down to the road">
+      <Boolean start="true"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

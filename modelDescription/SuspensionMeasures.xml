@@ -3,7 +3,7 @@
   fmiVersion="2.0"
   modelName="SuspensionMeasures"
   guid="{5b0f3c52-8d1e-4c3a-9a57-7e2d4f6b9c11}"
-  description="Running performance measures of model-spec.md section 5 over the communication points of a co-simulation: RMS, peak and ISO 2631-1 Wk-weighted body acceleration, working space, road holding, actuator effort"
+  description="Running performance measures of docs/model.md over the communication points of a co-simulation: RMS, peak and ISO 2631-1 Wk-weighted body acceleration, working space, road holding, actuator effort"
   author="active-suspension project"
   version="0.1.0"
   generationTool="hand-written; checked and compiled into the FMU by fmi2-description"

@@ -108,6 +108,12 @@ impl Measures {
         let acc = need("plant:body.acceleration")?;
         let deflection = need("plant:suspension.deflection")?;
         let tyre = need("plant:tyre.deflection")?;
+        // The plant's own ratio F_t / ((M_s + M_u) g): with lift-off the tyre force is not
+        // K_t times the deflection.
+        let tyre_load: Vec<f64> = need("plant:tyre.dynamic_load_ratio")?
+            .iter()
+            .map(|x| x.abs())
+            .collect();
         let force = need("plant:actuator.force")?;
         let position = need("plant:body.position")?;
         let time = results.column("time").unwrap_or_default();
@@ -116,11 +122,6 @@ impl Measures {
         } else {
             0.0
         };
-        let static_load = (plant.sprung_mass + plant.unsprung_mass) * GRAVITY;
-        let tyre_load: Vec<f64> = tyre
-            .iter()
-            .map(|x| plant.tyre_stiffness * x.abs() / static_load)
-            .collect();
         let current = samples(results, "controller:valve.current").unwrap_or_default();
         let estimate = samples(results, "controller:adaptation.estimate");
         Ok(Measures {

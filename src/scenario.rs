@@ -104,6 +104,7 @@ pub const DEFAULT_RECORD: &[&str] = &[
     "plant:body.acceleration",
     "plant:suspension.deflection",
     "plant:tyre.deflection",
+    "plant:tyre.dynamic_load_ratio",
     "plant:actuator.pressure",
     "plant:actuator.force",
     "plant:valve.position",

@@ -56,6 +56,9 @@ pub struct Design {
     pub switching: Switching,
     /// phi, used by the boundary layer only.
     pub boundary_layer: f64,
+    /// eta in [0, 1]: weight of the equivalent-control term c1 x3 + c2 x4 - (K_t/M_u) x2;
+    /// 1 is the paper's law.
+    pub equivalent_control_weight: f64,
     pub cancel_sqrt_damper: bool,
     pub compensate_spool_lag: bool,
     /// k6, used by the compensation only.
@@ -69,6 +72,29 @@ pub struct Design {
 }
 
 impl Design {
+    /// The default. Without the equivalent control and without cancelling the square-root
+    /// damper (whose infinite slope at dv = 0 makes rest unstable under the paper's law), the
+    /// boundary layer turns the law into a force-bounded servo on the suspension stroke that
+    /// damps the body-on-tyre bounce; (M_s M_u / (c3 M_u - M_s)) W = 3025 N stays inside the
+    /// actuator's 3118 N.
+    pub const COMFORT: Design = Design {
+        c1: 34490.0,
+        c2: -40294.0,
+        c3: 221.25,
+        reaching_gain: 1435.0,
+        switching: Switching::BoundaryLayer,
+        boundary_layer: 4.353,
+        equivalent_control_weight: 0.0,
+        cancel_sqrt_damper: false,
+        compensate_spool_lag: true,
+        spool_lag_gain: 400.0,
+        limit_current: true,
+        current_limit: 20.0,
+        freeze_on_saturation: true,
+        theta_min: 0.3,
+        theta_max: 3.0,
+    };
+
     pub const TUNED: Design = Design {
         c1: 291.13,
         c2: -213.78,
@@ -76,6 +102,7 @@ impl Design {
         reaching_gain: 60.0,
         switching: Switching::BoundaryLayer,
         boundary_layer: 0.5,
+        equivalent_control_weight: 1.0,
         cancel_sqrt_damper: true,
         compensate_spool_lag: true,
         spool_lag_gain: 400.0,
@@ -94,6 +121,7 @@ impl Design {
         switching: Switching::Sign,
         // the paper's design does not use these three; they keep the tuned values
         boundary_layer: 0.5,
+        equivalent_control_weight: 1.0,
         cancel_sqrt_damper: false,
         compensate_spool_lag: false,
         spool_lag_gain: 400.0,
@@ -327,11 +355,12 @@ impl Controller {
         }
         let s = self.surface(x);
         let sigma = self.switching(s);
+        let equivalent = c.c1 * x.body_velocity + c.c2 * x.wheel_velocity
+            - n.k_t / n.m_u * x.wheel_position;
+        // eta = 1 multiplies exactly, so the paper's law keeps its bits.
         let force = -blended_g
             - n.m_s * n.m_u / self.surface_denominator()
-                * (c.c1 * x.body_velocity + c.c2 * x.wheel_velocity
-                    - n.k_t / n.m_u * x.wheel_position
-                    + c.reaching_gain * sigma);
+                * (c.equivalent_control_weight * equivalent + c.reaching_gain * sigma);
         (s, sigma, weights, force / n.area)
     }
 

@@ -83,6 +83,7 @@ fn custom_design(p: &Parameters) -> Result<Design, String> {
         reaching_gain: p.custom_reaching_gain,
         switching,
         boundary_layer: p.custom_boundary_layer,
+        equivalent_control_weight: p.custom_equivalent_control_weight,
         cancel_sqrt_damper: p.custom_cancel_sqrt_damper,
         compensate_spool_lag: p.custom_compensate_spool_lag,
         spool_lag_gain: p.custom_spool_lag_gain,
@@ -96,6 +97,7 @@ fn custom_design(p: &Parameters) -> Result<Design, String> {
 
 fn design_in_effect(p: &Parameters) -> Result<Design, String> {
     match Preset::from_value(p.preset) {
+        Some(Preset::Comfort) => Ok(Design::COMFORT),
         Some(Preset::Tuned) => Ok(Design::TUNED),
         Some(Preset::Paper) => Ok(Design::PAPER),
         Some(Preset::Custom) => custom_design(p),
@@ -157,6 +159,12 @@ fn controller_from(p: &Parameters) -> Result<Controller, String> {
     if design.switching == Switching::BoundaryLayer {
         positive("design.boundary_layer", design.boundary_layer)?;
     }
+    let eta = design.equivalent_control_weight;
+    if !(0.0..=1.0).contains(&eta) {
+        return Err(format!(
+            "custom.equivalent_control_weight = {eta} is outside [0, 1]"
+        ));
+    }
     if design.theta_min > design.theta_max {
         return Err(format!(
             "design.estimate_min = {} is above design.estimate_max = {}",
@@ -213,6 +221,7 @@ fn publish_design(calculated: &mut CalculatedParameters, design: &Design, check:
         Switching::BoundaryLayer => SwitchingLaw::BoundaryLayer,
     } as i32;
     c.design_boundary_layer = design.boundary_layer;
+    c.design_equivalent_control_weight = design.equivalent_control_weight;
     c.design_cancel_sqrt_damper = design.cancel_sqrt_damper;
     c.design_compensate_spool_lag = design.compensate_spool_lag;
     c.design_spool_lag_gain = design.spool_lag_gain;
@@ -315,19 +324,25 @@ impl Model for FuzzySmc {
         let check = surface_check(&controller, p.reaching_road_bound)?;
         let c = &controller.design;
         log.event(format!(
-            "design in effect: preset {}, c = ({}, {}, {}), W = {} m/s2, {:?}; sliding-surface poles {} 1/s (characteristic polynomial {:?})",
+            "design in effect: preset {}, c = ({}, {}, {}), W = {} m/s2, {:?}, eta = {}; sliding-surface poles {} 1/s (characteristic polynomial {:?}); reaching margin {:.4} m/s2 for |r| <= {} m",
             p.preset,
             c.c1,
             c.c2,
             c.c3,
             c.reaching_gain,
             c.switching,
+            c.equivalent_control_weight,
             check.poles_text(),
-            check.characteristic_polynomial
+            check.characteristic_polynomial,
+            check.reaching_margin,
+            p.reaching_road_bound
         ));
+        // The design check judges the design the user chose, not the computation: the law is
+        // computed exactly either way, so these are events (status OK) and the verdict is
+        // also published as design.surface_stable and design.reaching_margin.
         if !check.stable {
-            log.warning(format!(
-                "the sliding surface c = ({}, {}, {}) is unstable: the reduced-order sliding dynamics have poles {} 1/s",
+            log.event(format!(
+                "design check: the sliding surface c = ({}, {}, {}) is unstable: the reduced-order sliding dynamics have poles {} 1/s",
                 c.c1,
                 c.c2,
                 c.c3,
@@ -335,8 +350,8 @@ impl Model for FuzzySmc {
             ));
         }
         if check.reaching_margin < 0.0 {
-            log.warning(format!(
-                "reaching margin W - K_t h / M_u = {} - {:.4} = {:.4} m/s2 is negative for the road bound h = {} m: sliding is not guaranteed",
+            log.event(format!(
+                "design check: reaching margin W - K_t h / M_u = {} - {:.4} = {:.4} m/s2 is negative for the road bound h = {} m: sliding is not guaranteed",
                 c.reaching_gain, check.required_reaching_gain, check.reaching_margin, p.reaching_road_bound
             ));
         }

@@ -30,6 +30,7 @@ pub struct QuarterCar {
     in_bump_stop: bool,
     spool_at_stop: bool,
     pressure_at_supply: bool,
+    wheel_airborne: bool,
 }
 
 /// The plant during one communication step, as the integrator sees it.
@@ -57,7 +58,8 @@ impl SqrtDampedSystem for StepSystem {
     }
 
     fn jacobian_smooth(&self, t: f64, x: &State) -> Jacobian {
-        self.physics.jacobian_smooth(x, self.spool_at(t))
+        self.physics
+            .jacobian_smooth(x, self.spool_at(t), self.drive.road_at(t))
     }
 
     fn sqrt_direction(&self) -> State {
@@ -74,12 +76,15 @@ impl QuarterCar {
         self.integrator.statistics
     }
 
-    fn report_limits(&mut self, physics: &Physics, time: f64, log: &mut ModelLog) {
+    /// Operating limits reached and left are events (status OK), logged once on entry and
+    /// once on release: a stock master stops at any other status from fmi2DoStep, and none
+    /// of these makes the result less trustworthy.
+    fn report_limits(&mut self, physics: &Physics, time: f64, road: f64, log: &mut ModelLog) {
         let deflection = self.state[plant::BODY_POSITION] - self.state[plant::WHEEL_POSITION];
         let in_stop = deflection.abs() > physics.x_b;
         if in_stop != self.in_bump_stop {
             if in_stop {
-                log.warning(format!(
+                log.event(format!(
                     "t = {time:.6} s: suspension deflection {deflection:.4} m beyond the travel limit {} m, the bump stop is engaged",
                     physics.x_b
                 ));
@@ -91,7 +96,7 @@ impl QuarterCar {
         let at_stop = physics.actuator_enabled && self.spool.abs() >= physics.x6_max;
         if at_stop != self.spool_at_stop {
             if at_stop {
-                log.warning(format!(
+                log.event(format!(
                     "t = {time:.6} s: spool at its hard stop {} m (the current asks for more than the valve can open)",
                     physics.x6_max
                 ));
@@ -111,7 +116,7 @@ impl QuarterCar {
             };
         if at_supply != self.pressure_at_supply {
             if at_supply {
-                log.warning(format!(
+                log.event(format!(
                     "t = {time:.6} s: load pressure {:.4e} Pa is within 1 % of the supply pressure {:.4e} Pa: the actuator force is at its limit",
                     self.state[PRESSURE], physics.p_s
                 ));
@@ -121,6 +126,20 @@ impl QuarterCar {
                 ));
             }
             self.pressure_at_supply = at_supply;
+        }
+        let airborne = physics.wheel_airborne(self.state[plant::WHEEL_POSITION], road);
+        if airborne != self.wheel_airborne {
+            if airborne {
+                log.event(format!(
+                    "t = {time:.6} s: tyre lift-off: the wheel is {:.4} m above the lift-off point, the tyre carries no load",
+                    self.state[plant::WHEEL_POSITION] - road - physics.static_tyre_load() / physics.k_t
+                ));
+            } else {
+                log.event(format!(
+                    "t = {time:.6} s: tyre touch-down: the wheel is back on the road"
+                ));
+            }
+            self.wheel_airborne = airborne;
         }
     }
 }
@@ -140,6 +159,7 @@ impl Model for QuarterCar {
             in_bump_stop: false,
             spool_at_stop: false,
             pressure_at_supply: false,
+            wheel_airborne: false,
         }
     }
 
@@ -187,7 +207,13 @@ impl Model for QuarterCar {
         self.in_bump_stop = false;
         self.spool_at_stop = false;
         self.pressure_at_supply = false;
-        self.report_limits(&physics, experiment.start_time, log);
+        self.wheel_airborne = false;
+        self.report_limits(
+            &physics,
+            experiment.start_time,
+            vars.inputs.road_elevation,
+            log,
+        );
         self.update_outputs(vars);
         Ok(())
     }
@@ -206,7 +232,8 @@ impl Model for QuarterCar {
         o.valve_position = self.spool;
         o.suspension_deflection = x[plant::BODY_POSITION] - x[plant::WHEEL_POSITION];
         o.tyre_deflection = x[plant::WHEEL_POSITION] - vars.inputs.road_elevation;
-        o.tyre_dynamic_load_ratio = physics.dynamic_tyre_load_ratio(o.tyre_deflection);
+        o.tyre_dynamic_load_ratio =
+            physics.dynamic_tyre_load_ratio(x[plant::WHEEL_POSITION], vars.inputs.road_elevation);
         o.suspension_travel_ratio = o.suspension_deflection / physics.x_b;
     }
 
@@ -234,7 +261,7 @@ impl Model for QuarterCar {
             .integrate(&system, step.time, &self.state, end, &self.tolerances)
             .map_err(|message| StepFailure { message })?;
         self.spool = system.spool_at(end);
-        self.report_limits(&physics, end, log);
+        self.report_limits(&physics, end, system.drive.road_at(end), log);
         self.update_outputs(vars);
         Ok(())
     }

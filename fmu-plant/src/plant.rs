@@ -42,6 +42,8 @@ pub struct Physics {
     pub x6_max: f64,
     pub theta: f64,
     pub actuator_enabled: bool,
+    /// Unilateral tyre contact: the tyre pushes but cannot pull.
+    pub tyre_lift_off: bool,
 }
 
 /// Inputs during a step: r(t) and u(t), each a value at the step's start plus a slope.
@@ -93,6 +95,30 @@ impl Physics {
             x6_max: p.spool_limit,
             theta: p.hydraulic_scale,
             actuator_enabled: p.actuator_enabled,
+            tyre_lift_off: p.tyre_lift_off,
+        }
+    }
+
+    /// (M_s + M_u) g: what the tyre carries at static equilibrium, and so the most its force
+    /// can fall below the static load before the wheel leaves the road.
+    pub fn static_tyre_load(&self) -> f64 {
+        (self.m_s + self.m_u) * STANDARD_GRAVITY
+    }
+
+    /// Whether the wheel is off the road: the linear tyre force K_t (r - x2) would pull the
+    /// wheel down harder than the static load pushes it up.
+    pub fn wheel_airborne(&self, x2: f64, road: f64) -> bool {
+        self.tyre_lift_off && self.k_t * (road - x2) < -self.static_tyre_load()
+    }
+
+    /// F_t: the tyre force on the wheel, about static equilibrium. With lift-off it stops at
+    /// -(M_s + M_u) g, where the real tyre's contact force reaches zero.
+    pub fn tyre_force(&self, x2: f64, road: f64) -> f64 {
+        let linear = self.k_t * (road - x2);
+        if self.tyre_lift_off {
+            linear.max(-self.static_tyre_load())
+        } else {
+            linear
         }
     }
 
@@ -153,15 +179,15 @@ impl Physics {
             x[BODY_VELOCITY],
             x[WHEEL_VELOCITY],
             (f_p + force) / self.m_s,
-            (-f_p - self.k_t * (x[WHEEL_POSITION] - road) - force) / self.m_u,
+            (-f_p + self.tyre_force(x[WHEEL_POSITION], road) - force) / self.m_u,
             pressure_rate,
         )
     }
 
-    /// K_t (r - x2) / ((M_s + M_u) g) from the tyre deflection x2 - r: the dynamic tyre load
-    /// over the static one (standard gravity), -1 when the tyre is fully unloaded.
-    pub fn dynamic_tyre_load_ratio(&self, tyre_deflection: f64) -> f64 {
-        -self.k_t * tyre_deflection / ((self.m_s + self.m_u) * STANDARD_GRAVITY)
+    /// F_t / ((M_s + M_u) g): the dynamic tyre load over the static one (standard gravity),
+    /// -1 while the wheel is off the road.
+    pub fn dynamic_tyre_load_ratio(&self, x2: f64, road: f64) -> f64 {
+        self.tyre_force(x2, road) / self.static_tyre_load()
     }
 
     /// Body acceleration dx3/dt (it does not depend on the road directly).
@@ -173,7 +199,7 @@ impl Physics {
 
     /// d(dx/dt)/dx except for the square-root damper, whose slope C_n / (2 sqrt|dv|) has no
     /// bound at dv = 0; [`Physics::sqrt_damper_direction`] carries it instead.
-    pub fn jacobian_smooth(&self, x: &State, x6: f64) -> Jacobian {
+    pub fn jacobian_smooth(&self, x: &State, x6: f64, road: f64) -> Jacobian {
         let d = x[BODY_POSITION] - x[WHEEL_POSITION];
         let dv = x[WHEEL_VELOCITY] - x[BODY_VELOCITY];
         let stop_slope = if d.abs() > self.x_b { self.k_bs } else { 0.0 };
@@ -193,7 +219,13 @@ impl Physics {
         j[(2, WHEEL_VELOCITY)] = f_dv / self.m_s;
         j[(2, PRESSURE)] = a_s;
         j[(3, BODY_POSITION)] = -f_d / self.m_u;
-        j[(3, WHEEL_POSITION)] = (f_d - self.k_t) / self.m_u;
+        // Off the road the tyre force is constant: it no longer depends on x2.
+        let tyre_slope = if self.wheel_airborne(x[WHEEL_POSITION], road) {
+            0.0
+        } else {
+            self.k_t
+        };
+        j[(3, WHEEL_POSITION)] = (f_d - tyre_slope) / self.m_u;
         j[(3, BODY_VELOCITY)] = f_dv / self.m_u;
         j[(3, WHEEL_VELOCITY)] = -f_dv / self.m_u;
         j[(3, PRESSURE)] = a_u;
@@ -227,16 +259,25 @@ impl Physics {
         free.clamp(-self.x6_max, self.x6_max)
     }
 
-    /// The mechanical energy stored in the suspension, the tyre and the moving masses.
+    /// The mechanical energy stored in the suspension, the tyre and the moving masses, about
+    /// static equilibrium. Off the road the tyre's potential grows linearly: the constant
+    /// force -(M_s + M_u) g is the weight the wheel now lifts.
     pub fn mechanical_energy(&self, x: &State, road: f64) -> f64 {
         let d = x[BODY_POSITION] - x[WHEEL_POSITION];
         let stop = (d.abs() - self.x_b).max(0.0);
         let tyre = x[WHEEL_POSITION] - road;
+        let lift_off_deflection = self.static_tyre_load() / self.k_t;
+        let tyre_energy = if self.tyre_lift_off && tyre > lift_off_deflection {
+            0.5 * self.k_t * lift_off_deflection * lift_off_deflection
+                + self.static_tyre_load() * (tyre - lift_off_deflection)
+        } else {
+            0.5 * self.k_t * tyre * tyre
+        };
         0.5 * self.m_s * x[BODY_VELOCITY].powi(2)
             + 0.5 * self.m_u * x[WHEEL_VELOCITY].powi(2)
             + 0.5 * self.k_l * d * d
             + 0.25 * self.k_n * d.powi(4)
             + 0.5 * self.k_bs * stop * stop
-            + 0.5 * self.k_t * tyre * tyre
+            + tyre_energy
     }
 }
