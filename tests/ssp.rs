@@ -123,7 +123,7 @@ fn written_ssd_reads_back() {
         .filter(|c| c.kind == "input")
         .map(|c| c.name.as_str())
         .collect();
-    assert_eq!(inputs, ["road.elevation"]);
+    assert_eq!(inputs, ["road_elevation"]);
     let outputs = connectors.iter().filter(|c| c.kind == "output").count();
     assert_eq!(outputs, 14);
 }
@@ -270,14 +270,16 @@ fn unsupported_systems_are_refused_by_name() {
         ),
         (
             "second-input.ssp",
+            // a system input on the plant's valve current (in place of the controller's):
+            // only the input connected to road.elevation has a signal
             Box::new(|s: String| {
                 s.replacen(
-                    "<ssd:Connector name=\"road.elevation\" kind=\"input\">",
-                    "<ssd:Connector name=\"wind\" kind=\"input\"><ssc:Real/></ssd:Connector>\n      <ssd:Connector name=\"road.elevation\" kind=\"input\">",
+                    "<ssd:Connector name=\"road_elevation\" kind=\"input\">",
+                    "<ssd:Connector name=\"wind\" kind=\"input\"><ssc:Real/></ssd:Connector>\n      <ssd:Connector name=\"road_elevation\" kind=\"input\">",
                     1,
                 )
                 .replacen(
-                    "startConnector=\"road.elevation\" endElement=\"plant\"",
+                    "startElement=\"controller\" startConnector=\"valve.current\" endElement=\"plant\"",
                     "startConnector=\"wind\" endElement=\"plant\"",
                     1,
                 )
@@ -320,4 +322,274 @@ fn unsupported_systems_are_refused_by_name() {
             "{name}: expected a message with '{expected}', got: {message}"
         );
     }
+}
+
+// --------------------------------------------------------------------------------------------
+// What OMSimulator needs of the file (OMSimulator itself is not installed here: these checks
+// emulate its two requirements, read from the SSD as a namespace-aware XML tree)
+// --------------------------------------------------------------------------------------------
+
+const SSD_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+const SSC_NS: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+const OMS_NS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+
+/// An element: (namespace, local name), attributes (as written), children.
+#[derive(Debug, Default)]
+struct Element {
+    namespace: String,
+    name: String,
+    attributes: Vec<(String, String)>,
+    children: Vec<Element>,
+}
+
+impl Element {
+    fn attribute(&self, name: &str) -> Option<&str> {
+        self.attributes
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+    fn is(&self, namespace: &str, name: &str) -> bool {
+        self.namespace == namespace && self.name == name
+    }
+    fn child(&self, namespace: &str, name: &str) -> &Element {
+        self.children
+            .iter()
+            .find(|c| c.is(namespace, name))
+            .unwrap_or_else(|| panic!("<{}> has no {{{namespace}}}{name}", self.name))
+    }
+}
+
+fn xml_tree(text: &str) -> Element {
+    use quick_xml::events::Event;
+    use quick_xml::name::ResolveResult;
+    let mut reader = quick_xml::NsReader::from_str(text);
+    let mut stack = vec![Element::default()];
+    loop {
+        let (resolved, event) = reader.read_resolved_event().expect("well-formed XML");
+        let namespace = match resolved {
+            ResolveResult::Bound(ns) => ns.0.to_string(),
+            ResolveResult::Unbound => String::new(),
+            ResolveResult::Unknown(prefix) => panic!("undeclared prefix {prefix}"),
+        };
+        let open = matches!(event, Event::Start(_));
+        match event {
+            Event::Start(e) | Event::Empty(e) => {
+                let element = Element {
+                    namespace,
+                    name: e.local_name().as_ref().to_string(),
+                    attributes: e
+                        .attributes()
+                        .map(|a| {
+                            let a = a.expect("attribute");
+                            (a.key.as_ref().to_string(), a.value.to_string())
+                        })
+                        .collect(),
+                    children: Vec::new(),
+                };
+                if open {
+                    stack.push(element);
+                } else {
+                    stack.last_mut().expect("parent").children.push(element);
+                }
+            }
+            Event::End(_) => {
+                let done = stack.pop().expect("open element");
+                stack.last_mut().expect("parent").children.push(done);
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    let mut document = stack.pop().expect("document");
+    assert_eq!(document.children.len(), 1, "one root element");
+    document.children.remove(0)
+}
+
+/// `^[A-Za-z][A-Za-z0-9_]*$`, written out
+fn plain_identifier(name: &str) -> bool {
+    let bytes = name.as_bytes();
+    !bytes.is_empty()
+        && bytes[0].is_ascii_alphabetic()
+        && bytes
+            .iter()
+            .all(|b| b.is_ascii_alphanumeric() || *b == b'_')
+}
+
+fn packaged_ssd() -> String {
+    let (_, bytes) = entries(&packaged_ssp())
+        .into_iter()
+        .find(|(name, _)| name == "SystemStructure.ssd")
+        .expect("SystemStructure.ssd in the archive");
+    String::from_utf8(bytes).expect("utf-8")
+}
+
+#[test]
+fn ssd_carries_omsimulators_fixed_step_master_annotation() {
+    let ssd = packaged_ssd();
+    assert!(
+        ssd.contains(&format!("xmlns:oms=\"{OMS_NS}\"")),
+        "the oms prefix is declared on the root"
+    );
+    let root = xml_tree(&ssd);
+    assert!(root.is(SSD_NS, "SystemStructureDescription"));
+    let system = root.child(SSD_NS, "System");
+    // SSP 1.0 orders ssd:System's children; ssd:Annotations comes last
+    let last = system.children.last().expect("children");
+    assert!(last.is(SSD_NS, "Annotations"), "last child: {last:?}");
+    let annotation = last
+        .children
+        .iter()
+        .find(|a| a.is(SSC_NS, "Annotation") && a.attribute("type") == Some("org.openmodelica"))
+        .expect("an ssc:Annotation of type org.openmodelica");
+    let master = annotation
+        .child(OMS_NS, "Annotations")
+        .child(OMS_NS, "SimulationInformation")
+        .child(OMS_NS, "FixedStepMaster");
+    let number = |name: &str| -> f64 {
+        master
+            .attribute(name)
+            .unwrap_or_else(|| panic!("FixedStepMaster has no {name}"))
+            .parse()
+            .unwrap_or_else(|e| panic!("FixedStepMaster {name}: {e}"))
+    };
+    assert_eq!(master.attribute("description"), Some("oms-ma"));
+    // OMSimulator then steps as `run ActiveSuspension.ssp` does by default (paper-bump)
+    assert_eq!(number("stepSize"), paper_bump(10.0).step);
+    assert_eq!(number("stepSize"), 1e-3);
+    assert_eq!(number("absoluteTolerance"), 1e-6);
+    assert_eq!(number("relativeTolerance"), 1e-6);
+}
+
+#[test]
+fn system_connectors_are_plain_identifiers() {
+    let root = xml_tree(&packaged_ssd());
+    let system = root.child(SSD_NS, "System");
+    let names: Vec<&str> = system
+        .child(SSD_NS, "Connectors")
+        .children
+        .iter()
+        .map(|c| c.attribute("name").expect("name"))
+        .collect();
+    assert_eq!(names.len(), 15);
+    for name in &names {
+        assert!(plain_identifier(name), "system connector '{name}'");
+    }
+    // every connection end without an element names a system connector (OMSimulator would
+    // otherwise split it at its first dot into element and variable)
+    let connections = &system.child(SSD_NS, "Connections").children;
+    assert_eq!(connections.len(), 31);
+    let mut road = Vec::new();
+    for c in connections {
+        for (element, connector) in [
+            ("startElement", "startConnector"),
+            ("endElement", "endConnector"),
+        ] {
+            if c.attribute(element).is_none_or(str::is_empty) {
+                let name = c.attribute(connector).expect("connector");
+                assert!(names.contains(&name), "{name} is no system connector");
+            }
+        }
+        if c.attribute("endElement") == Some("plant")
+            && c.attribute("endConnector") == Some("road.elevation")
+        {
+            road.push((c.attribute("startElement"), c.attribute("startConnector")));
+        }
+    }
+    // the FMU variable keeps its name; the system input feeding it is road_elevation
+    assert_eq!(road, [(None, Some("road_elevation"))]);
+}
+
+#[test]
+fn the_connector_naming_rule() {
+    for (variable, expected) in [
+        ("road.elevation", "road_elevation"),
+        ("rms_body_acceleration", "rms_body_acceleration"),
+        ("rule[3].weight", "rule_3__weight"),
+        ("der(x)", "der_x_"),
+        ("_hidden", "v__hidden"),
+        ("2nd", "v_2nd"),
+        ("'quoted name'", "v__quoted_name_"),
+        ("", "v_"),
+    ] {
+        let name = ssp::system_connector_name(variable);
+        assert_eq!(name, expected, "{variable}");
+        assert!(plain_identifier(&name), "{variable} -> {name}");
+        assert_eq!(ssp::is_plain_identifier(&name), plain_identifier(&name));
+    }
+    for not_plain in ["road.elevation", "_x", "1a", "", "a-b", "é"] {
+        assert!(!ssp::is_plain_identifier(not_plain), "{not_plain}");
+    }
+}
+
+/// An .fmu holding only a modelDescription.xml with the given (causality, name) Real variables.
+fn description_only_fmu(dir: &Path, id: &str, variables: &[(&str, &str)]) -> PathBuf {
+    let scalars: String = variables
+        .iter()
+        .enumerate()
+        .map(|(vr, (causality, name))| {
+            format!(
+                "<ScalarVariable name=\"{name}\" valueReference=\"{vr}\" causality=\"{causality}\" variability=\"continuous\"><Real{}/></ScalarVariable>",
+                if *causality == "input" { " start=\"0\"" } else { "" }
+            )
+        })
+        .collect();
+    let xml = format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{{0}}">
+  <CoSimulation modelIdentifier="{id}"/>
+  <DefaultExperiment stepSize="0.002"/>
+  <ModelVariables>{scalars}</ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#
+    );
+    let path = dir.join(format!("{id}.fmu"));
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("create"));
+    zip.start_file(
+        "modelDescription.xml",
+        zip::write::SimpleFileOptions::default(),
+    )
+    .expect("start");
+    zip.write_all(xml.as_bytes()).expect("write");
+    zip.finish().expect("finish");
+    path
+}
+
+#[test]
+fn connector_names_that_would_collide_are_refused() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    // a's unconnected input gap.width and b's output gap_width both become gap_width
+    let a = description_only_fmu(dir.path(), "A", &[("input", "gap.width")]);
+    let b = description_only_fmu(dir.path(), "B", &[("output", "gap_width")]);
+    let members = vec![("a".to_string(), a.clone()), ("b".to_string(), b)];
+    let message = ssp::describe(&members, "b", 1.0).expect_err("a collision");
+    assert!(
+        message.contains("gap.width") && message.contains("gap_width"),
+        "{message}"
+    );
+    // apart, each is fine, and the step is the members' DefaultExperiment step
+    let c = description_only_fmu(dir.path(), "C", &[("output", "gap_height")]);
+    let members = vec![("a".to_string(), a), ("c".to_string(), c)];
+    let d = ssp::describe(&members, "c", 1.0).expect("described");
+    let xml = d.to_xml().expect("xml");
+    assert!(
+        xml.contains("<ssd:Connector name=\"gap_width\" kind=\"input\">"),
+        "{xml}"
+    );
+    assert!(xml.contains("stepSize=\"0.002\""), "{xml}");
+}
+
+#[test]
+fn an_older_ssp_naming_its_road_input_road_elevation_still_runs() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let older = variant(
+        dir.path(),
+        "older.ssp",
+        |s| s.replace("\"road_elevation\"", "\"road.elevation\""),
+        &[],
+    );
+    let own = run_scenario(&paper_bump(0.5), true).expect("scenario runs");
+    let from_older = run_scenario(&with_system(paper_bump(0.5), &older), true).expect("runs");
+    assert_same_run(&own, &from_older, "system input named road.elevation");
 }

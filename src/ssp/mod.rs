@@ -4,7 +4,9 @@
 //! Archive layout: `SystemStructure.ssd` at the top, each FMU under `resources/`.
 //! Our system: `plant`, `controller` and `measures`, connected by matching names (as the
 //! master connects a scenario's FMUs); every input left unconnected (the road elevation)
-//! becomes a system input, and the outputs of `measures` become the system outputs.
+//! becomes a system input, and the outputs of `measures` become the system outputs. System
+//! connectors are named by [`system_connector_name`] (`road_elevation`), and the system
+//! carries OMSimulator's annotation of its fixed-step master.
 
 pub mod ssd;
 
@@ -19,7 +21,7 @@ use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
     RealType, System, SystemStructureDescription, Unit, Units,
 };
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
@@ -33,6 +35,55 @@ pub const MEMBERS: &[(&str, &str)] = &[
 ];
 /// The component whose outputs are the system's outputs.
 pub const MEASURES: &str = "measures";
+
+/// The tolerances written into OMSimulator's annotation (absolute and relative). They do not
+/// change the plant's integrator, whose tolerance is its parameter `integrator_tolerance`.
+pub const OMS_TOLERANCE: f64 = 1e-6;
+
+/// Whether `name` is a plain identifier, `[A-Za-z][A-Za-z0-9_]*`: what OMSimulator needs of a
+/// system connector's name, as it reads any other name as `element.variable`.
+pub fn is_plain_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// The name of the system connector that stands for the component variable `variable`: every
+/// character outside `[A-Za-z0-9_]` becomes `_` (`road.elevation` -> `road_elevation`), and a
+/// name that would not start with a letter is prefixed with `v_`. A plain identifier stays as
+/// it is (`rms_body_acceleration`). Two variables can map to one name (`a.b` and `a_b`);
+/// [`describe`] refuses a system where they do.
+pub fn system_connector_name(variable: &str) -> String {
+    let mapped: String = variable
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if mapped.starts_with(|c: char| c.is_ascii_alphabetic()) {
+        mapped
+    } else {
+        format!("v_{mapped}")
+    }
+}
+
+/// The master's rule for the road among a system's inputs: the system input connectors
+/// connected to a component input named [`ROAD_INPUT`] (the plant's), whatever their own
+/// names (`road_elevation` in the files written here, `road.elevation` in older ones).
+pub fn road_connectors(system: &System) -> BTreeSet<&str> {
+    system
+        .connections
+        .iter()
+        .flat_map(|c| &c.connections)
+        .filter(|c| c.start_element.is_none() && c.end_element.is_some())
+        .filter(|c| c.end_connector == ROAD_INPUT)
+        .map(|c| c.start_connector.as_str())
+        .collect()
+}
 
 /// Where `suspension package` writes the system: next to the FMUs.
 pub fn ssp_path() -> PathBuf {
@@ -78,7 +129,9 @@ fn connector(
 }
 
 /// The SSD of a flat system of FMUs (name, path of the .fmu), connected by matching names;
-/// unconnected inputs become system inputs, `exposed`'s outputs system outputs.
+/// unconnected inputs become system inputs, `exposed`'s outputs system outputs, each named by
+/// [`system_connector_name`]. OMSimulator's fixed-step master steps by the members' default
+/// experiment step (the smallest `DefaultExperiment stepSize` they declare).
 pub fn describe(
     members: &[(String, PathBuf)],
     exposed: &str,
@@ -104,6 +157,15 @@ pub fn describe(
         }
     }
     let unit_names: Vec<String> = units.iter().map(|u| u.name.clone()).collect();
+    let step_size = descriptions
+        .iter()
+        .filter_map(|(_, _, md)| md.default_experiment.as_ref().and_then(|d| d.step_size))
+        .filter(|h| h.is_finite() && *h > 0.0)
+        .reduce(f64::min)
+        .ok_or_else(|| {
+            "no member declares a DefaultExperiment stepSize, which the system's fixed-step master needs"
+                .to_string()
+        })?;
 
     let mds: Vec<&ModelDescription> = descriptions.iter().map(|d| &d.2).collect();
     let links = same_name_links(&mds);
@@ -131,12 +193,15 @@ pub fn describe(
                     ..Default::default()
                 },
                 None => {
-                    system_inputs
-                        .entry(input.name.clone())
-                        .or_insert_with(|| connector(input, "input", &unit_names));
+                    let system_input =
+                        system_inputs.entry(input.name.clone()).or_insert_with(|| {
+                            let mut c = connector(input, "input", &unit_names);
+                            c.name = system_connector_name(&input.name);
+                            c
+                        });
                     SsdConnection {
                         start_element: None,
-                        start_connector: input.name.clone(),
+                        start_connector: system_input.name.clone(),
                         end_element: Some(name.clone()),
                         end_connector: input.name.clone(),
                         ..Default::default()
@@ -153,15 +218,16 @@ pub fn describe(
             connectors.push(connector(output, "output", &unit_names));
             if name == exposed {
                 let mut c = connector(output, "output", &unit_names);
+                c.name = system_connector_name(&output.name);
                 c.description = output.description.clone();
-                system_outputs.push(c);
                 connections.push(SsdConnection {
                     start_element: Some(name.clone()),
                     start_connector: output.name.clone(),
                     end_element: None,
-                    end_connector: output.name.clone(),
+                    end_connector: c.name.clone(),
                     ..Default::default()
                 });
+                system_outputs.push((output.name.clone(), c));
             }
         }
         let file = path
@@ -177,11 +243,25 @@ pub fn describe(
             parameter_bindings: None,
         });
     }
+    // the naming rule must not join two variables into one connector
+    let mut named: BTreeMap<String, String> = BTreeMap::new();
+    let variables = system_inputs
+        .iter()
+        .chain(system_outputs.iter().map(|(v, c)| (v, c)));
+    for (variable, c) in variables {
+        if let Some(other) = named.insert(c.name.clone(), variable.clone()) {
+            return Err(format!(
+                "system connectors for '{other}' and '{variable}' would both be named '{}'",
+                c.name
+            ));
+        }
+    }
     let mut system_connectors: Vec<Connector> = system_inputs.into_values().collect();
-    system_connectors.extend(system_outputs);
+    system_connectors.extend(system_outputs.into_iter().map(|(_, c)| c));
     Ok(SystemStructureDescription {
         xmlns_ssd: ssd::NS_SSD.into(),
         xmlns_ssc: ssd::NS_SSC.into(),
+        xmlns_oms: Some(ssd::NS_OMS.into()),
         version: "1.0".into(),
         name: SYSTEM_NAME.into(),
         system: System {
@@ -200,6 +280,10 @@ pub fn describe(
             }),
             connections: Some(ssd::Connections { connections }),
             signal_dictionaries: None,
+            // OMSimulator takes the system's type from this annotation alone
+            annotations: Some(ssd::Annotations {
+                annotations: vec![ssd::Annotation::oms_fixed_step(step_size, OMS_TOLERANCE)],
+            }),
         },
         units: (!units.is_empty()).then_some(Units { units }),
         default_experiment: Some(ssd::DefaultExperiment {
@@ -464,6 +548,7 @@ impl LoadedSystem {
         let mut connections = Vec::new();
         let mut externals = Vec::new();
         let mut probes = Vec::new();
+        let road_inputs = road_connectors(system);
         let declared_inputs: Vec<&str> = system
             .connectors
             .iter()
@@ -517,23 +602,21 @@ impl LoadedSystem {
                             c.start_connector
                         )));
                     }
-                    if c.start_connector != ROAD_INPUT {
+                    if !road_inputs.contains(c.start_connector.as_str()) {
                         return Err(fail(format!(
-                            "connection {label}: system input '{}' has no signal; the master drives '{ROAD_INPUT}' with the scenario's road",
+                            "connection {label}: system input '{}' has no signal; the master drives the system input connected to '{ROAD_INPUT}' with the scenario's road",
                             c.start_connector
                         )));
                     }
                     let target = variable(to, &c.end_connector, Causality::Input)
                         .map_err(|e| fail(format!("connection {label}: {e}")))?;
                     let road = road.clone();
-                    // recorded under the system input's name, as a scenario run records it
-                    let name = if externals
-                        .iter()
-                        .any(|e: &External| e.name == c.start_connector)
-                    {
+                    // recorded as a scenario run records the road, whatever the system
+                    // input's own name
+                    let name = if externals.iter().any(|e: &External| e.name == ROAD_INPUT) {
                         format!("{to}:{}", c.end_connector)
                     } else {
-                        c.start_connector.clone()
+                        ROAD_INPUT.to_string()
                     };
                     externals.push(External {
                         to: target,

@@ -12,6 +12,11 @@ pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescriptio
 pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 pub const FMU_TYPE: &str = "application/x-fmu-sharedlibrary";
+/// OMSimulator's namespace for its vendor annotations.
+pub const NS_OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+/// The `type` of OMSimulator's vendor annotation.
+pub const OMS_ANNOTATION_TYPE: &str = "org.openmodelica";
 
 fn is_false(b: &bool) -> bool {
     !*b
@@ -23,6 +28,14 @@ pub struct SystemStructureDescription {
     pub xmlns_ssd: String,
     #[serde(rename = "@xmlns:ssc", skip_deserializing, default)]
     pub xmlns_ssc: String,
+    /// declared where a vendor annotation of OMSimulator's is written
+    #[serde(
+        rename = "@xmlns:oms",
+        skip_deserializing,
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
+    pub xmlns_oms: Option<String>,
     #[serde(rename = "@version")]
     pub version: String,
     #[serde(rename = "@name")]
@@ -76,6 +89,77 @@ pub struct System {
     pub connections: Option<Connections>,
     #[serde(rename = "SignalDictionaries", skip_serializing, default)]
     pub signal_dictionaries: Option<IgnoredAny>,
+    /// written only: vendor annotations mean nothing to this master, so whatever a file
+    /// holds here is skipped. Last in ssd:System, as the SSP 1.0 schema orders it.
+    #[serde(
+        rename(serialize = "ssd:Annotations"),
+        skip_deserializing,
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
+    pub annotations: Option<Annotations>,
+}
+
+/// ssc:Annotations: vendor annotations (SSP 1.0: any content under an `ssc:Annotation` of a
+/// reverse-domain `type`); here only OMSimulator's.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Annotations {
+    #[serde(rename = "ssc:Annotation")]
+    pub annotations: Vec<Annotation>,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Annotation {
+    #[serde(rename = "@type")]
+    pub kind: String,
+    #[serde(rename = "oms:Annotations", skip_serializing_if = "Option::is_none")]
+    pub oms: Option<OmsAnnotations>,
+}
+
+/// OMSimulator's annotation of a system: it takes the system's type (here a weakly coupled
+/// co-simulation with its fixed-step master) from this, and from nothing else.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct OmsAnnotations {
+    #[serde(rename = "oms:SimulationInformation")]
+    pub simulation_information: OmsSimulationInformation,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct OmsSimulationInformation {
+    #[serde(rename = "oms:FixedStepMaster")]
+    pub fixed_step_master: FixedStepMaster,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct FixedStepMaster {
+    /// the master algorithm: `oms-ma`
+    #[serde(rename = "@description")]
+    pub description: String,
+    #[serde(rename = "@stepSize")]
+    pub step_size: f64,
+    #[serde(rename = "@absoluteTolerance")]
+    pub absolute_tolerance: f64,
+    #[serde(rename = "@relativeTolerance")]
+    pub relative_tolerance: f64,
+}
+
+impl Annotation {
+    /// OMSimulator's annotation: a fixed-step master stepping every `step_size` seconds.
+    pub fn oms_fixed_step(step_size: f64, tolerance: f64) -> Annotation {
+        Annotation {
+            kind: OMS_ANNOTATION_TYPE.into(),
+            oms: Some(OmsAnnotations {
+                simulation_information: OmsSimulationInformation {
+                    fixed_step_master: FixedStepMaster {
+                        description: "oms-ma".into(),
+                        step_size,
+                        absolute_tolerance: tolerance,
+                        relative_tolerance: tolerance,
+                    },
+                },
+            }),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 import zipfile
@@ -25,6 +26,11 @@ from test_master import read_csv, suspension  # noqa: E402,F401  (fixture)
 
 REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
 STEP = 1e-3
+ROAD = "road_elevation"  # the system input; the plant's FMU input is road.elevation
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+PLAIN_IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 MEASURE_OUTPUTS = ("rms_body_acceleration", "peak_body_acceleration", "wk_rms_body_acceleration",
                    "peak_suspension_deflection", "working_space_used", "rms_tyre_deflection",
                    "peak_dynamic_tyre_load_ratio", "rms_dynamic_tyre_load_ratio",
@@ -77,15 +83,29 @@ def master_runs(suspension, ssp, tmp_path_factory):  # noqa: F811
 # --------------------------------------------------------------------------------------------
 # the archive
 # --------------------------------------------------------------------------------------------
-def test_ssd_is_valid_against_the_ssp_1_0_schema(ssp):
-    """xmlschema (pure Python) and lxml (fmpy's read_ssd) both validate against the SSP 1.0
-    XSDs shipped with fmpy."""
+def ssp_1_0_schema():
     import xmlschema
     import fmpy.ssp.ssd as ssd_module
-    from fmpy.ssp.ssd import read_ssd
 
     schema_dir = os.path.join(os.path.dirname(ssd_module.__file__), "schema")
-    schema = xmlschema.XMLSchema(os.path.join(schema_dir, "SystemStructureDescription.xsd"))
+    return xmlschema.XMLSchema(os.path.join(schema_dir, "SystemStructureDescription.xsd"))
+
+
+def oms_fixed_step_master(root):
+    """OMSimulator's FixedStepMaster element in the system's vendor annotation, or None."""
+    return root.find("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.openmodelica']"
+                     "/oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", NS)
+
+
+def test_ssd_is_valid_against_the_ssp_1_0_schema(ssp):
+    """xmlschema (pure Python) and lxml (fmpy's read_ssd) both validate against the SSP 1.0
+    XSDs shipped with fmpy, with OMSimulator's vendor annotation in the file."""
+    from lxml import etree
+    from fmpy.ssp.ssd import read_ssd
+
+    assert oms_fixed_step_master(etree.fromstring(ssd_text(ssp))) is not None, \
+        "the validated file has the oms annotation"
+    schema = ssp_1_0_schema()
     errors = list(schema.iter_errors(ssd_text(ssp).decode("utf-8")))
     assert not errors, "\n".join(str(e) for e in errors[:5])
     read_ssd(ssp, validate=True)
@@ -96,14 +116,62 @@ def test_ssd_is_valid_against_the_ssp_1_0_schema(ssp):
 
 
 def test_a_broken_ssd_fails_the_schema(ssp, tmp_path):
-    """The validation is not vacuous: a connector of an unknown kind is refused."""
-    import xmlschema
-    import fmpy.ssp.ssd as ssd_module
+    """The validation is not vacuous: a connector of an unknown kind is refused, and so is the
+    annotation moved to the front of ssd:System (SSP 1.0 orders its children: Connectors,
+    ..., Elements, Connections, ..., Annotations last)."""
+    from lxml import etree
 
-    schema_dir = os.path.join(os.path.dirname(ssd_module.__file__), "schema")
-    schema = xmlschema.XMLSchema(os.path.join(schema_dir, "SystemStructureDescription.xsd"))
-    broken = ssd_text(ssp).decode("utf-8").replace('kind="input"', 'kind="sideways"', 1)
+    schema = ssp_1_0_schema()
+    text = ssd_text(ssp).decode("utf-8")
+    broken = text.replace('kind="input"', 'kind="sideways"', 1)
     assert list(schema.iter_errors(broken))
+
+    root = etree.fromstring(ssd_text(ssp))
+    system = root.find("ssd:System", NS)
+    annotations = system.find("ssd:Annotations", NS)
+    system.remove(annotations)
+    system.insert(0, annotations)
+    assert list(schema.iter_errors(etree.tostring(root).decode("utf-8")))
+
+
+def test_ssd_meets_what_omsimulator_needs(ssp):
+    """OMSimulator is not installed here; this checks the two things its import needs.
+    1. It takes the system's type from the system's vendor annotation alone: an
+       ssc:Annotation of type org.openmodelica holding oms:FixedStepMaster, in the oms
+       namespace declared on the root, with the master's step (the 1 ms of paper-bump).
+    2. It reads a system connector name that is not a plain identifier as element.variable:
+       every system connector is [A-Za-z][A-Za-z0-9_]*, and every connection end without an
+       element names one of them."""
+    from lxml import etree
+
+    root = etree.fromstring(ssd_text(ssp))
+    assert root.nsmap.get("oms") == NS["oms"]
+    system = root.find("ssd:System", NS)
+    assert etree.QName(system[-1]).localname == "Annotations", "ssd:Annotations comes last"
+    master = oms_fixed_step_master(root)
+    assert master is not None
+    assert master.get("description") == "oms-ma"
+    assert float(master.get("stepSize")) == STEP
+    assert float(master.get("absoluteTolerance")) == 1e-6
+    assert float(master.get("relativeTolerance")) == 1e-6
+
+    names = [c.get("name") for c in system.findall("ssd:Connectors/ssd:Connector", NS)]
+    assert len(names) == 15
+    bad = [n for n in names if not PLAIN_IDENTIFIER.match(n)]
+    assert not bad, bad
+    assert ROAD in names
+    for con in system.findall("ssd:Connections/ssd:Connection", NS):
+        for element, connector in (("startElement", "startConnector"),
+                                   ("endElement", "endConnector")):
+            if not con.get(element):
+                assert con.get(connector) in names, con.attrib
+    # the FMU keeps its variable name: the system input feeds the plant's road.elevation
+    road = [c.attrib for c in system.findall("ssd:Connections/ssd:Connection", NS)
+            if c.get("endConnector") == "road.elevation"]
+    assert road == [{"startConnector": ROAD, "endElement": "plant",
+                     "endConnector": "road.elevation"}]
+    report(f"oms:FixedStepMaster stepSize {master.get('stepSize')}; "
+           f"{len(names)} system connectors, all plain identifiers")
 
 
 def test_read_ssd_structure(ssp, tmp_path):
@@ -119,7 +187,7 @@ def test_read_ssd_structure(ssp, tmp_path):
     assert set(components) == {"plant", "controller", "measures"}
     inputs = [c.name for c in system.connectors if c.kind == "input"]
     outputs = [c.name for c in system.connectors if c.kind == "output"]
-    assert inputs == ["road.elevation"]
+    assert inputs == [ROAD]
 
     with zipfile.ZipFile(ssp) as z:
         z.extractall(tmp_path)
@@ -241,7 +309,10 @@ def test_fmpy_simulate_ssp_agrees_with_the_master(ssp, master_runs):
         k = round(t / STEP)
         return float(rp.paper_bump((k + 1) * STEP))
 
-    result = simulate_ssp(ssp, stop_time=10.0, step_size=STEP, input={"road.elevation": road})
+    # fmpy ignores an input whose name is no system connector: make sure this one is
+    from fmpy.ssp.ssd import read_ssd
+    assert ROAD in [c.name for c in read_ssd(ssp).system.connectors if c.kind == "input"]
+    result = simulate_ssp(ssp, stop_time=10.0, step_size=STEP, input={ROAD: road})
     master = master_runs["ssp-jacobi"]
     n = min(len(result), len(master["time"]) - 1)
     assert n >= 9999
