@@ -9,5 +9,6 @@ pub mod report;
 pub mod road;
 pub mod scenario;
 pub mod ssp;
+pub mod studies;
 pub mod sweep;
 pub mod system;

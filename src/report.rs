@@ -153,6 +153,7 @@ pub struct Series<'a> {
 pub const PASSIVE_COLOUR: RGBColor = RGBColor(120, 120, 120);
 pub const ACTIVE_COLOUR: RGBColor = RGBColor(200, 30, 30);
 pub const SECOND_COLOUR: RGBColor = RGBColor(30, 80, 200);
+pub const THIRD_COLOUR: RGBColor = RGBColor(30, 150, 60);
 
 /// A 3 x 2 figure of the six panels, passive and active overlaid.
 pub fn plot(

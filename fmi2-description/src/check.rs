@@ -262,7 +262,7 @@ mod tests {
     fn the_plant_description_is_consistent() {
         let md = ModelDescription::parse(&plant_xml()).unwrap();
         assert_eq!(problems(&md), Vec::<String>::new());
-        assert_eq!(md.variables().len(), 41);
+        assert_eq!(md.variables().len(), 42);
     }
 
     #[test]

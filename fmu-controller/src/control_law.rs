@@ -355,8 +355,8 @@ impl Controller {
         }
         let s = self.surface(x);
         let sigma = self.switching(s);
-        let equivalent = c.c1 * x.body_velocity + c.c2 * x.wheel_velocity
-            - n.k_t / n.m_u * x.wheel_position;
+        let equivalent =
+            c.c1 * x.body_velocity + c.c2 * x.wheel_velocity - n.k_t / n.m_u * x.wheel_position;
         // eta = 1 multiplies exactly, so the paper's law keeps its bits.
         let force = -blended_g
             - n.m_s * n.m_u / self.surface_denominator()
