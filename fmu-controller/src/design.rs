@@ -73,22 +73,55 @@ impl SurfaceDesign {
         let schur = Schur::try_new(a, f64::EPSILON, 10_000)
             .ok_or("the eigenvalues of the reduced-order sliding dynamics did not converge")?;
         let eig = schur.complex_eigenvalues();
-        let mut poles = [eig[0], eig[1], eig[2]];
+        let polynomial = [
+            denominator,
+            self.c1 * self.m_u - self.c2 * self.m_s,
+            self.c3 * self.k_t,
+            self.c1 * self.k_t,
+        ];
+        let mut poles = [eig[0], eig[1], eig[2]].map(|p| polish(&polynomial, p));
         poles.sort_by(|p, q| q.re.total_cmp(&p.re).then(q.im.total_cmp(&p.im)));
         let required_reaching_gain = self.k_t * self.road_bound / self.m_u;
         Ok(SurfaceCheck {
             poles,
-            characteristic_polynomial: [
-                denominator,
-                self.c1 * self.m_u - self.c2 * self.m_s,
-                self.c3 * self.k_t,
-                self.c1 * self.k_t,
-            ],
+            characteristic_polynomial: polynomial,
             stable: poles.iter().all(|p| p.re < 0.0),
             required_reaching_gain,
             reaching_margin: self.reaching_gain - required_reaching_gain,
         })
     }
+}
+
+/// Newton steps on the characteristic polynomial from an eigenvalue of the reduced dynamics.
+/// The matrix's entries span six orders of magnitude for stiff surfaces (comfort's poles are
+/// -2286 and -0.67 +- 14.9j), which costs the eigenvalue solver digits in the small real parts;
+/// a few steps on the polynomial restore them. A step is kept only while it shrinks |p|.
+fn polish(coefficients: &[f64; 4], start: Complex<f64>) -> Complex<f64> {
+    let value = |z: Complex<f64>| {
+        coefficients
+            .iter()
+            .fold(Complex::new(0.0, 0.0), |acc, c| acc * z + c)
+    };
+    let slope = |z: Complex<f64>| {
+        let [a, b, c, _] = *coefficients;
+        (z * (3.0 * a) + 2.0 * b) * z + c
+    };
+    let mut z = start;
+    for _ in 0..8 {
+        let d = slope(z);
+        if d.norm() == 0.0 {
+            break;
+        }
+        let mut next = z - value(z) / d;
+        if start.im == 0.0 {
+            next.im = 0.0;
+        }
+        if !(next.re.is_finite() && next.im.is_finite()) || value(next).norm() >= value(z).norm() {
+            break;
+        }
+        z = next;
+    }
+    z
 }
 
 impl SurfaceCheck {

@@ -32,7 +32,7 @@ import reference_plant as rp  # noqa: E402
 INPUTS = ("body.position", "wheel.position", "body.velocity", "wheel.velocity",
           "actuator.pressure", "valve.position")
 RULE_WEIGHTS = tuple(f"rule[{i}].weight" for i in range(1, 8))
-TUNED, PAPER, CUSTOM = 1, 2, 3
+TUNED, PAPER, CUSTOM, COMFORT = 1, 2, 3, 4
 NOMINAL = rp.PlantParams()  # the spec's plant parameters, which the controller copies
 P_S = NOMINAL.supply_pressure
 X_B = NOMINAL.travel_limit
@@ -99,7 +99,8 @@ def test_interface_matches_the_plant(ctrl_env, plant_env):
     dimensionless = {"sliding.switching", "adaptation.estimate", "custom.surface_c3",
                      "design.surface_c3", "custom.estimate_min", "custom.estimate_max",
                      "design.estimate_min", "design.estimate_max", "adaptation.initial_estimate",
-                     "pressure_command_ratio", *RULE_WEIGHTS}
+                     "pressure_command_ratio", "custom.equivalent_control_weight",
+                         "design.equivalent_control_weight", *RULE_WEIGHTS}
     for v in ctrl_env["md"].modelVariables:
         assert v.description, f"{v.name} has no description"
         if v.type == "Real" and v.name not in dimensionless:
@@ -126,16 +127,24 @@ def test_parameter_defaults_match_the_spec(ctrl_env):
 def test_presets_publish_the_spec_table(ctrl_env):
     """design.* in effect for each preset, against the spec's preset table."""
     table = {
+        COMFORT: {"design.surface_c1": 34490.0, "design.surface_c2": -40294.0,
+                  "design.surface_c3": 221.25, "design.reaching_gain": 1435.0,
+                  "design.switching_law": 2, "design.boundary_layer": 4.353,
+                  "design.equivalent_control_weight": 0.0,
+                  "design.cancel_sqrt_damper": False, "design.compensate_spool_lag": True,
+                  "design.spool_lag_gain": 400.0, "design.limit_current": True,
+                  "design.current_limit": 20.0, "design.freeze_on_saturation": True,
+                  "design.estimate_min": 0.3, "design.estimate_max": 3.0},
         TUNED: {"design.surface_c1": 291.13, "design.surface_c2": -213.78,
                 "design.surface_c3": 51.19, "design.reaching_gain": 60.0,
                 "design.switching_law": 2, "design.boundary_layer": 0.5,
-                "design.cancel_sqrt_damper": True, "design.compensate_spool_lag": True,
+                "design.equivalent_control_weight": 1.0, "design.cancel_sqrt_damper": True, "design.compensate_spool_lag": True,
                 "design.spool_lag_gain": 400.0, "design.limit_current": True,
                 "design.current_limit": 20.0, "design.freeze_on_saturation": True,
                 "design.estimate_min": 0.3, "design.estimate_max": 3.0},
         PAPER: {"design.surface_c1": 1.0, "design.surface_c2": 6.0, "design.surface_c3": 8.0,
                 "design.reaching_gain": 1.0, "design.switching_law": 1,
-                "design.cancel_sqrt_damper": False, "design.compensate_spool_lag": False,
+                "design.equivalent_control_weight": 1.0, "design.cancel_sqrt_damper": False, "design.compensate_spool_lag": False,
                 "design.limit_current": False, "design.freeze_on_saturation": False,
                 "design.estimate_min": 0.1, "design.estimate_max": 10.0},
     }
@@ -143,27 +152,37 @@ def test_presets_publish_the_spec_table(ctrl_env):
         with controller(ctrl_env, {"preset": preset}) as s:
             got = s.get(expected)
             assert got == pytest.approx(expected), (preset, got)
+    # comfort is the default, and custom.* start at its values
+    with controller(ctrl_env) as s:
+        assert s.get(["preset"])["preset"] == COMFORT
+        assert s.get(table[COMFORT]) == pytest.approx(table[COMFORT])
+    with controller(ctrl_env, {"preset": CUSTOM}) as s:
+        assert s.get(table[COMFORT]) == pytest.approx(table[COMFORT])
     # custom takes the custom.* values
     custom = {"preset": CUSTOM, "custom.surface_c1": 100.0, "custom.reaching_gain": 70.0,
-              "custom.switching_law": 1, "custom.limit_current": False}
+              "custom.switching_law": 1, "custom.limit_current": False,
+              "custom.equivalent_control_weight": 0.25}
     with controller(ctrl_env, custom) as s:
         got = s.get(["design.surface_c1", "design.reaching_gain", "design.switching_law",
-                     "design.limit_current", "design.surface_c2"])
+                     "design.limit_current", "design.surface_c2",
+                     "design.equivalent_control_weight"])
     assert got == {"design.surface_c1": 100.0, "design.reaching_gain": 70.0,
                    "design.switching_law": 1, "design.limit_current": False,
-                   "design.surface_c2": -213.78}
+                   "design.surface_c2": -40294.0, "design.equivalent_control_weight": 0.25}
 
 
-def test_declared_feedthrough_matches_behaviour(ctrl_env):
+@pytest.mark.parametrize("preset,scale", [(TUNED, 1.0), (COMFORT, 1e-3)])
+def test_declared_feedthrough_matches_behaviour(ctrl_env, preset, scale):
     """Perturb one input at a time at a communication point (after some steps, so the
     internal states are non-zero) and record which outputs move; that set must equal the
-    ModelStructure dependencies declared for the default (tuned) design. (With the paper
-    preset u does not use x6: the declared set is then a safe superset.)"""
+    ModelStructure dependencies declared. (With the paper preset u does not use x6: the
+    declared set is then a safe superset.) Comfort's surface is steep (c1 = 34490 1/s), so its
+    state and perturbations are scaled down to stay inside the boundary layer."""
     md = ctrl_env["md"]
     declared = {u.variable.name: {d.name for d in (u.dependencies or [])} for u in md.outputs}
     rng = np.random.default_rng(7)
-    with controller(ctrl_env) as s:
-        x = np.array([0.001, -0.0005, 0.002, -0.003, 2e5, 0.0005])
+    with controller(ctrl_env, {"preset": preset}) as s:
+        x = np.array([0.001, -0.0005, 0.002, -0.003, 2e5 / scale, 0.0005]) * scale
         for k in range(20):
             evaluate(s, x)
             s.fmu.doStep(currentCommunicationPoint=k * 1e-3, communicationStepSize=1e-3)
@@ -175,7 +194,7 @@ def test_declared_feedthrough_matches_behaviour(ctrl_env):
         for i, name in enumerate(INPUTS):
             for trial in range(3):
                 y = x.copy()
-                y[i] += (1e-3 if i != 4 else 1e5) * rng.uniform(0.5, 1.5)
+                y[i] += (1e-3 if i != 4 else 1e5) * scale * rng.uniform(0.5, 1.5)
                 moved = evaluate(s, y)
                 for out, value in moved.items():
                     if value != base[out]:
@@ -353,11 +372,19 @@ def same_roots(a, b, tol):
     return True
 
 
+def design_events(session):
+    """The design-check findings: events with status OK (a design is judged, the computation
+    is exact), never warnings."""
+    return [m for st, c, m in session.messages
+            if st == 0 and c == "logEvents" and m.startswith("design check")]
+
+
 def test_design_check_paper_and_tuned(ctrl_env):
     with controller(ctrl_env, {"preset": PAPER}) as s:
         poles = fmu_poles(s)
         stable = s.get(["design.surface_stable"])["design.surface_stable"]
-        warnings = s.warnings()
+        assert s.warnings() == []
+        warnings = design_events(s)
     assert same_roots(poles, [80.10, -101.26, -0.125], 0.01), poles
     assert same_roots(poles, spec_polynomial_roots(1, 6, 8), 1e-9 * 101.26)
     assert not stable
@@ -369,16 +396,28 @@ def test_design_check_paper_and_tuned(ctrl_env):
     assert any("reaching margin" in w for w in warnings), warnings
     report(f"paper poles {np.round(poles, 4)}; warnings: {warnings}")
 
-    with controller(ctrl_env) as s:
+    with controller(ctrl_env, {"preset": TUNED}) as s:
         poles = fmu_poles(s)
         stable = s.get(["design.surface_stable"])["design.surface_stable"]
-        warnings = s.warnings()
+        warnings = s.warnings() + design_events(s)
         margin = s.get(["design.reaching_margin"])["design.reaching_margin"]
     assert same_roots(poles, [-6.28, complex(-30, 51.96), complex(-30, -51.96)], 0.01), poles
     assert same_roots(poles, spec_polynomial_roots(291.13, -213.78, 51.19), 1e-9 * 60)
     assert stable and warnings == []
     assert margin == pytest.approx(60 - NOMINAL.tyre_stiffness * 0.0163 / NOMINAL.unsprung_mass)
-    report(f"tuned poles {np.round(poles, 4)}, reaching margin {margin:.3f} m/s2, no warnings")
+    report(f"tuned poles {np.round(poles, 4)}, reaching margin {margin:.3f} m/s2, no findings")
+
+    with controller(ctrl_env) as s:
+        poles = fmu_poles(s)
+        stable = s.get(["design.surface_stable"])["design.surface_stable"]
+        warnings = s.warnings() + design_events(s)
+        margin = s.get(["design.reaching_margin"])["design.reaching_margin"]
+    assert same_roots(poles, [-2286.02, complex(-0.67, 14.94), complex(-0.67, -14.94)], 0.01), poles
+    # the small real parts of comfort's pair are checked to 1e-12 of the largest pole
+    assert same_roots(poles, spec_polynomial_roots(34490, -40294, 221.25), 1e-12 * 2286)
+    assert stable and warnings == []
+    assert margin == pytest.approx(1435 - NOMINAL.tyre_stiffness * 0.0163 / NOMINAL.unsprung_mass)
+    report(f"comfort poles {np.round(poles, 4)}, reaching margin {margin:.3f} m/s2, no findings")
 
 
 def test_design_check_random_surfaces(ctrl_env):
@@ -398,7 +437,8 @@ def test_design_check_random_surfaces(ctrl_env):
         with controller(ctrl_env, params) as s:
             poles = fmu_poles(s)
             stable = s.get(["design.surface_stable"])["design.surface_stable"]
-            warned = any("unstable" in w for w in s.warnings())
+            assert s.warnings() == []
+            warned = any("unstable" in w for w in design_events(s))
         expected = np.roots([c3 * mu - ms, c1 * mu - c2 * ms, c3 * kt, c1 * kt])
         assert same_roots(poles, expected, 1e-7 * max(1.0, max(abs(expected)))), (poles, expected)
         assert list(np.real(poles)) == sorted(np.real(poles), reverse=True)
@@ -407,14 +447,15 @@ def test_design_check_random_surfaces(ctrl_env):
 
 
 @pytest.mark.parametrize("road_bound", [0.0163, 0.005, 0.0])
-def test_reaching_margin_warning(ctrl_env, road_bound):
-    """Warns exactly when W - K_t h / M_u < 0, and publishes that margin."""
+def test_reaching_margin_event(ctrl_env, road_bound):
+    """Reports (an event, status OK) exactly when W - K_t h / M_u < 0, and publishes that margin."""
     required = NOMINAL.tyre_stiffness * road_bound / NOMINAL.unsprung_mass
     for w_gain in sorted({0.0, 1.0, required * 0.99, required * 1.01, required + 1e-6, 60.0, 200.0}):
         params = {"preset": CUSTOM, "custom.reaching_gain": w_gain, "reaching.road_bound": road_bound}
         with controller(ctrl_env, params) as s:
             margin = s.get(["design.reaching_margin"])["design.reaching_margin"]
-            warned = [w for w in s.warnings() if "reaching margin" in w]
+            assert s.warnings() == []
+            warned = [w for w in design_events(s) if "reaching margin" in w]
         assert margin == pytest.approx(w_gain - required, abs=1e-9)
         assert bool(warned) == (w_gain - required < 0), (w_gain, required, warned)
 
@@ -546,7 +587,10 @@ def test_non_finite_input_is_an_error_and_changes_nothing(ctrl_env, bad):
 # agreement with the separately written reference
 # --------------------------------------------------------------------------------------------
 VARIANTS = {
-    "tuned": {},
+    "comfort": {},
+    "tuned": {"preset": TUNED},
+    "custom-eta-half": {"preset": CUSTOM, "custom.equivalent_control_weight": 0.5,
+                        "custom.cancel_sqrt_damper": True},
     "paper": {"preset": PAPER},
     "custom-5-rules-mismatch": {
         "preset": CUSTOM, "custom.switching_law": 1, "custom.cancel_sqrt_damper": False,

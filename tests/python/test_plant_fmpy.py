@@ -414,7 +414,9 @@ ENERGY_CASES = {
 def test_energy_never_increases(fmu_env, case):
     """Passive, road held at 0: dE/dt = -(C_l dv^2 + C_s |dv| dv + C_n |dv|^1.5) <= 0 for
     |dv| < (C_n / (C_s - C_l))^2 = 1.2e5 m/s, so E (kinetic + linear and cubic spring + tyre +
-    bump stop) must not increase between communication points (1e-9 relative slack)."""
+    bump stop) must not increase between communication points (1e-9 relative slack). With
+    lift-off the tyre's potential continues linearly beyond the lift-off point (its force is
+    constant there), and the energy of the reference's formula is used."""
     params = dict(actuator_enabled=False, **ENERGY_CASES[case])
     p = rp.PlantParams(**params)
     t = rp.time_grid(3.0, 1e-3)
@@ -422,12 +424,16 @@ def test_energy_never_increases(fmu_env, case):
     out = run_fmu(fmu_env, t, z, z, params)
     d = out["suspension.deflection"]
     over = np.maximum(np.abs(d) - p.travel_limit, 0.0)
-    E = (0.5 * p.sprung_mass * out["body.velocity"] ** 2
-         + 0.5 * p.unsprung_mass * out["wheel.velocity"] ** 2
-         + 0.5 * p.spring_linear_stiffness * d**2 + 0.25 * p.spring_cubic_stiffness * d**4
-         + 0.5 * p.tyre_stiffness * out["tyre.deflection"] ** 2
-         + 0.5 * p.bump_stop_stiffness * over**2)
-    assert E[0] == pytest.approx(float(rp.energy_from_outputs(p, out)[0]), rel=1e-12)
+    on_road = out["tyre.dynamic_load_ratio"] > -1.0
+    E_linear_tyre = (0.5 * p.sprung_mass * out["body.velocity"] ** 2
+                     + 0.5 * p.unsprung_mass * out["wheel.velocity"] ** 2
+                     + 0.5 * p.spring_linear_stiffness * d**2
+                     + 0.25 * p.spring_cubic_stiffness * d**4
+                     + 0.5 * p.tyre_stiffness * out["tyre.deflection"] ** 2
+                     + 0.5 * p.bump_stop_stiffness * over**2)
+    E = rp.energy_from_outputs(p, out)
+    # while the wheel is on the road the two formulas are one
+    assert E[on_road] == pytest.approx(E_linear_tyre[on_road], rel=1e-12)
     # initial outputs must reflect the initial_* parameters
     assert out["body.position"][0] == p.initial_body_position
     assert out["wheel.position"][0] == p.initial_wheel_position
@@ -436,7 +442,8 @@ def test_energy_never_increases(fmu_env, case):
     rise = np.diff(E) / E[:-1]
     n_stop = int(np.sum(over > 0))
     report(f"energy {case}: E0 = {E[0]:.6g} J, E(3 s) = {E[-1]:.6g} J, "
-           f"max relative rise per step = {rise.max():.3g}, steps in bump stop = {n_stop}")
+           f"max relative rise per step = {rise.max():.3g}, steps in bump stop = {n_stop}, "
+           f"off the road = {int(np.sum(~on_road))}")
     if case == "bump_stop":
         assert n_stop > 10 and n_stop < len(t) - 10  # enters and leaves the bump stop region
     assert np.all(np.isfinite(E))
