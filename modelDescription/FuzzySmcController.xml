@@ -311,50 +311,50 @@
       <Unknown index="26" dependencies="1 2"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
-      <Unknown index="17"/>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
-      <Unknown index="95"/>
-      <Unknown index="96"/>
-      <Unknown index="97"/>
-      <Unknown index="98"/>
-      <Unknown index="99"/>
-      <Unknown index="100"/>
-      <Unknown index="101"/>
-      <Unknown index="102"/>
-      <Unknown index="103"/>
-      <Unknown index="105"/>
+      <Unknown index="7" dependencies="1 2 3 4 5 6 27 28 29 30 31 32 33 34 35 36 37 38 56 58 59 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 104"/>
+      <Unknown index="8" dependencies="1 2 3 4 27 28 29 30"/>
+      <Unknown index="9" dependencies="1 2 3 4 27 28 29 30 32 33"/>
+      <Unknown index="10" dependencies="1 2 3 4 27 28 29 30 31 32 33 34 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 91 104"/>
+      <Unknown index="11" dependencies="1 2 3 4 27 28 29 30 31 32 33 34 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 91 104"/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies="1 2 3 4 27 28 29 30 31 32 33 34 59 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 91 104"/>
+      <Unknown index="14" dependencies="5"/>
+      <Unknown index="15" dependencies="58"/>
+      <Unknown index="16" dependencies="1 2 3 4 5 27 28 29 30 31 32 33 34 56 58 59 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 94 104"/>
+      <Unknown index="17" dependencies="1 2 3 4 27 28 29 30 31 32 33 34 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 91 104"/>
+      <Unknown index="18" dependencies="1 2 3 4 5 27 28 29 30 31 32 33 34 56 58 59 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 94 104"/>
+      <Unknown index="19" dependencies="1 2 3 4 5 6 27 28 29 30 31 32 33 34 35 36 37 38 56 58 59 60 62 63 64 65 66 67 68 69 70 71 72 73 74 75 76 77 78 79 80 81 82 83 84 85 86 87 88 89 90 91 92 93 94 104"/>
+      <Unknown index="20" dependencies="1 2 64 65 67 69 71 73 75 77"/>
+      <Unknown index="21" dependencies="1 2 64 65 67 69 71 73 75 77"/>
+      <Unknown index="22" dependencies="1 2 64 65 67 69 71 73 75 77"/>
+      <Unknown index="23" dependencies="1 2 64 65 67 69 71 73 75 77"/>
+      <Unknown index="24" dependencies="1 2 64 65 67 69 71 73 75 77"/>
+      <Unknown index="25" dependencies="1 2 64 65 67 69 71 73 75 77"/>
+      <Unknown index="26" dependencies="1 2 64 65 67 69 71 73 75 77"/>
+      <Unknown index="42" dependencies="27 28"/>
+      <Unknown index="43" dependencies="27 29"/>
+      <Unknown index="44" dependencies="27 30"/>
+      <Unknown index="45" dependencies="27 31"/>
+      <Unknown index="46" dependencies="27 32"/>
+      <Unknown index="47" dependencies="27 33"/>
+      <Unknown index="48" dependencies="27 34"/>
+      <Unknown index="49" dependencies="27 35"/>
+      <Unknown index="50" dependencies="27 36"/>
+      <Unknown index="51" dependencies="27 37"/>
+      <Unknown index="52" dependencies="27 38"/>
+      <Unknown index="53" dependencies="27 39"/>
+      <Unknown index="54" dependencies="27 40"/>
+      <Unknown index="55" dependencies="27 41"/>
+      <Unknown index="95" dependencies="27 28 29 30 79 80 86"/>
+      <Unknown index="96" dependencies="27 28 29 30 79 80 86"/>
+      <Unknown index="97" dependencies="27 28 29 30 79 80 86"/>
+      <Unknown index="98" dependencies="27 28 29 30 79 80 86"/>
+      <Unknown index="99" dependencies="27 28 29 30 79 80 86"/>
+      <Unknown index="100" dependencies="27 28 29 30 79 80 86"/>
+      <Unknown index="101" dependencies="61 80 86"/>
+      <Unknown index="102" dependencies="27 31 61 80 86"/>
+      <Unknown index="103" dependencies="27 28 29 30 79 80 86"/>
+      <Unknown index="105" dependencies="27 104"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -120,7 +120,7 @@
       <Real unit="m" start="0.01" min="0"/></ScalarVariable>
     <!-- 31 --><ScalarVariable name="hydraulic_scale" valueReference="118" causality="parameter" variability="tunable" description="theta: true hydraulic scale of the pressure dynamics, unknown to the controller (nominal 1); tunable to study adaptation">
       <Real start="1" min="0.01" max="100"/></ScalarVariable>
-    <!-- 32 --><ScalarVariable name="integrator_tolerance" valueReference="119" causality="parameter" variability="fixed" description="Relative tolerance of the internal error-controlled integrator (absolute tolerances scale with it); a tolerance given in fmi2SetupExperiment overrides it">
+    <!-- 32 --><ScalarVariable name="integrator_tolerance" valueReference="119" causality="parameter" variability="fixed" description="Relative tolerance of the internal error-controlled integrator (absolute tolerances scale with it); a tighter tolerance given in fmi2SetupExperiment is used instead, a looser one is not (masters such as OMSimulator always pass one)">
       <Real start="1e-6" min="1e-10" max="1e-2"/></ScalarVariable>
     <!-- 33 --><ScalarVariable name="initial_body_position" valueReference="120" causality="parameter" variability="fixed" description="x1 at the start time">
       <Real unit="m" start="0"/></ScalarVariable>
@@ -162,18 +162,18 @@
       <Unknown index="41" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3"/>
-      <Unknown index="4"/>
-      <Unknown index="5"/>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
+      <Unknown index="3" dependencies="33"/>
+      <Unknown index="4" dependencies="35"/>
+      <Unknown index="5" dependencies="13 15 16 17 18 19 21 22 23 33 34 35 36 37 39"/>
+      <Unknown index="6" dependencies="34"/>
+      <Unknown index="7" dependencies="36"/>
+      <Unknown index="8" dependencies="37 39"/>
+      <Unknown index="9" dependencies="23 37 39"/>
+      <Unknown index="10" dependencies="38 39"/>
+      <Unknown index="11" dependencies="33 34"/>
+      <Unknown index="12" dependencies="1 34"/>
+      <Unknown index="40" dependencies="1 13 14 20 34 42"/>
+      <Unknown index="41" dependencies="21 33 34"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -144,6 +144,34 @@ impl QuarterCar {
     }
 }
 
+/// The relative tolerance the integrator uses, and where it came from. A master's tolerance
+/// from fmi2SetupExperiment is taken when it is tighter than `integrator_tolerance`: stock
+/// masters always pass one (OMSimulator 1e-4 by default), and a master's default must not make
+/// the plant coarser than what the user set on the FMU. Below the parameter's own lower bound
+/// the integrator cannot meet it, so it is raised to that bound.
+pub fn effective_tolerance(parameter: f64, experiment: Option<f64>) -> (f64, String) {
+    let floor = QuarterCar::VARIABLES
+        .iter()
+        .find(|v| v.value_reference == vr::INTEGRATOR_TOLERANCE)
+        .and_then(|v| v.min)
+        .unwrap_or(parameter);
+    match experiment {
+        Some(t) if t < parameter && t < floor => (
+            floor,
+            format!("fmi2SetupExperiment asked for {t:e}, below the integrator's floor {floor:e}"),
+        ),
+        Some(t) if t < parameter => (
+            t,
+            format!("from fmi2SetupExperiment, tighter than integrator_tolerance = {parameter:e}"),
+        ),
+        Some(t) => (
+            parameter,
+            format!("integrator_tolerance; the looser {t:e} from fmi2SetupExperiment is not used"),
+        ),
+        None => (parameter, "integrator_tolerance".into()),
+    }
+}
+
 impl Model for QuarterCar {
     generated::model_description_items!();
 
@@ -189,19 +217,14 @@ impl Model for QuarterCar {
             pressure,
         );
         self.spool = spool;
-        let relative = experiment.tolerance.unwrap_or(p.integrator_tolerance);
+        let (relative, source) = effective_tolerance(p.integrator_tolerance, experiment.tolerance);
         self.tolerances = Tolerances {
             relative,
             absolute: State::from(NOMINAL) * relative,
         };
         self.integrator = Sdirk3::new(1e-4);
         log.event(format!(
-            "integrator: SDIRK3 (L-stable, order 3) with error control, relative tolerance {relative:e}{}",
-            if experiment.tolerance.is_some() {
-                " (from fmi2SetupExperiment)"
-            } else {
-                ""
-            }
+            "integrator: SDIRK3 (L-stable, order 3) with error control, relative tolerance {relative:e} ({source})"
         ));
         let physics = Physics::new(&vars.parameters);
         self.in_bump_stop = false;

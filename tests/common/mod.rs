@@ -40,7 +40,7 @@ pub fn initialized(fmu: &Fmu, name: &str, reals: &[(&str, f64)], bools: &[(&str,
     s
 }
 
-/// The paper-bump road of model-spec.md section 4.
+/// The paper-bump road (docs/model.md, roads).
 pub fn paper_bump(t: f64) -> f64 {
     if (t > 0.2 && t < 0.75) || (t > 1.5 && t < 2.1) {
         0.02 * (1.0 - (0.3 * std::f64::consts::PI * t).sin())

@@ -132,3 +132,24 @@ class Session:
 
     def __exit__(self, *exc):
         self.close()
+
+
+# --------------------------------------------------------------------------------------------
+# raw FMI calls (additions for test_status_ok.py and test_tyre_lift_off.py)
+# --------------------------------------------------------------------------------------------
+FMI2_STATUS_NAMES = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error",
+                     4: "fmi2Fatal", 5: "fmi2Pending"}
+
+
+def do_step_status(fmu, t: float, h: float) -> int:
+    """fmi2DoStep through the bare ctypes function pointer that fmpy resolved from the binary
+    (fmu._functions, restype c_int): the status comes back as it is, never raised (as fmpy's
+    wrapper does for Discard and above) nor dropped (as FMU2Slave.doStep does with Warning)."""
+    from fmpy.fmi2 import fmi2True
+
+    return int(fmu._functions["fmi2DoStep"](fmu.component, float(t), float(h), fmi2True))
+
+
+def event_messages(messages, category: str = "logEvents"):
+    """(status, message) of the logged messages of one category."""
+    return [(s, m) for s, c, m in messages if c == category]

@@ -15,7 +15,10 @@ Outer loop (Takagi-Sugeno fuzzy sliding mode, spec section 3):
     K_i     = K_l + 3 K_n (linearisation_deflection_i)^2
     G_i     = -K_i d + C_l dv + C_s |dv| [+ C_n sqrt|dv| sgn dv  when cancel_sqrt_damper]
     sigma   = sgn(s)  or  sat(s/phi)
-    A v_c   = -sum lambda_i G_i - (M_s M_u / (c3 M_u - M_s)) (c1 x3 + c2 x4 - K_t x2 / M_u + W sigma)
+    A v_c   = -sum lambda_i G_i
+              - (M_s M_u / (c3 M_u - M_s)) (eta (c1 x3 + c2 x4 - K_t x2 / M_u) + W sigma)
+              (eta: equivalent-control weight in [0, 1]; 1 in the paper's law and in the
+              `tuned` and `paper` presets, 0 in `comfort`)
     v_c     clipped to +-pressure_command_ratio P_s   (or v_c = command_override.pressure, clipped)
 
 Inner loop (adaptive pressure tracking):
@@ -34,13 +37,20 @@ Inner loop (adaptive pressure tracking):
 
 Design check (sliding dynamics on s = 0, derived here, not copied from the spec)
 ------------------------------------------------------------------------------
-On s = 0, x4 = -(c1 x1 + c2 x2 + c3 x3). With D = c3 M_u - M_s,
+On s = 0, x4 = -(c1 x1 + c2 x2 + c3 x3). With D = c3 M_u - M_s (wheel on the road),
 
     ds/dt = c1 x3 + c2 x4 + (D / (M_s M_u)) (F_p + A x5) - K_t (x2 - r) / M_u.
 
-The equivalent control keeps ds/dt = 0 (r = 0), i.e. F_p + A x5 = -(M_s M_u / D)(c1 x3 + c2 x4
-- K_t x2 / M_u); with the linear passive terms cancelled by the rule consequents (the spec's
-ds/dt = (K_t/M_u) r - W sigma) the body obeys M_s dx3/dt = F_p + A x5, so with x4 eliminated
+so with the passive terms cancelled, the law above gives
+    ds/dt = (1 - eta) (c1 x3 + c2 x4 - K_t x2 / M_u) + K_t r / M_u - W sigma
+(the spec's ds/dt = K_t r / M_u - W sigma at eta = 1). The design poles below are those of the
+sliding dynamics of the surface itself (the equivalent control, eta = 1); with eta = 0 the law
+is a bounded servo on s instead, whose poles are not these.
+
+The equivalent control keeps ds/dt = 0 (r = 0), i.e.
+F_p + A x5 = -(M_s M_u / D)(c1 x3 + c2 x4 - K_t x2 / M_u); with the linear passive terms
+cancelled by the rule consequents (the spec's ds/dt = (K_t/M_u) r - W sigma) the body obeys
+M_s dx3/dt = F_p + A x5, so with x4 eliminated
 
     dx1/dt = x3
     dx2/dt = -c1 x1 - c2 x2 - c3 x3
@@ -77,6 +87,23 @@ __all__ = ["DEFAULTS", "ReferenceController", "INPUT_NAMES", "OUTPUT_NAMES", "DE
 MAX_RULES = 7
 
 # Presets (spec section 3, "Presets"), keyed by the governed name (custom.<name> / design.<name>).
+COMFORT = {
+    "surface_c1": 34490.0,
+    "surface_c2": -40294.0,
+    "surface_c3": 221.25,
+    "reaching_gain": 1435.0,
+    "switching_law": 2,  # boundaryLayer
+    "boundary_layer": 4.353,
+    "equivalent_control_weight": 0.0,
+    "cancel_sqrt_damper": False,
+    "compensate_spool_lag": True,
+    "spool_lag_gain": 400.0,
+    "limit_current": True,
+    "current_limit": 20.0,
+    "freeze_on_saturation": True,
+    "estimate_min": 0.3,
+    "estimate_max": 3.0,
+}
 TUNED = {
     "surface_c1": 291.13,
     "surface_c2": -213.78,
@@ -84,6 +111,7 @@ TUNED = {
     "reaching_gain": 60.0,
     "switching_law": 2,  # boundaryLayer
     "boundary_layer": 0.5,
+    "equivalent_control_weight": 1.0,
     "cancel_sqrt_damper": True,
     "compensate_spool_lag": True,
     "spool_lag_gain": 400.0,
@@ -100,6 +128,7 @@ PAPER = {
     "reaching_gain": 1.0,
     "switching_law": 1,  # sign
     "boundary_layer": 0.5,  # unused with sgn
+    "equivalent_control_weight": 1.0,
     "cancel_sqrt_damper": False,
     "compensate_spool_lag": False,
     "spool_lag_gain": 400.0,  # unused
@@ -109,17 +138,21 @@ PAPER = {
     "estimate_min": 0.1,
     "estimate_max": 10.0,
 }
-GOVERNED = tuple(TUNED)
+GOVERNED = tuple(COMFORT)
+assert set(GOVERNED) == set(TUNED) == set(PAPER)
 BOOL_GOVERNED = ("cancel_sqrt_damper", "compensate_spool_lag", "limit_current",
                  "freeze_on_saturation")
 
-PRESET_VALUES = {"tuned": 1, "paper": 2, "custom": 3}
+PRESET_VALUES = {"tuned": 1, "paper": 2, "custom": 3, "comfort": 4}
+PRESETS = {1: TUNED, 2: PAPER, 4: COMFORT}
 SWITCHING_VALUES = {"sign": 1, "boundaryLayer": 2}
 
 _RULE_DEFAULTS = (-0.08, 0.0, 0.08, 0.16, 0.24, 0.32, 0.4)
 
-DEFAULTS: dict[str, float | int | bool] = {"preset": 1}
-DEFAULTS.update({f"custom.{k}": v for k, v in TUNED.items()})
+# comfort is the default preset (spec section 3). The spec does not give the custom.* start
+# values; as before they start at the default preset's values (now comfort).
+DEFAULTS: dict[str, float | int | bool] = {"preset": 4}
+DEFAULTS.update({f"custom.{k}": v for k, v in COMFORT.items()})
 DEFAULTS.update({
     "adaptation.error_decay_rate": 150.0,
     "adaptation.rho": 1.0e14,
@@ -270,14 +303,16 @@ class ReferenceController:
         self.params = p
 
         preset = p["preset"]
-        if preset == 1:
-            eff = dict(TUNED)
-        elif preset == 2:
-            eff = dict(PAPER)
+        if preset in PRESETS:
+            eff = dict(PRESETS[preset])
         elif preset == 3:
             eff = {k: p[f"custom.{k}"] for k in GOVERNED}
         else:
-            raise ValueError(f"preset must be 1 (tuned), 2 (paper) or 3 (custom), got {preset}")
+            raise ValueError(f"preset must be 1 (tuned), 2 (paper), 3 (custom) or 4 (comfort), "
+                             f"got {preset}")
+        if not 0.0 <= float(eff["equivalent_control_weight"]) <= 1.0:
+            raise ValueError(f"equivalent_control_weight must be in [0, 1], "
+                             f"got {eff['equivalent_control_weight']}")
         if eff["switching_law"] not in (1, 2):
             raise ValueError(f"switching_law must be 1 (sign) or 2 (boundaryLayer), "
                              f"got {eff['switching_law']}")
@@ -307,6 +342,7 @@ class ReferenceController:
         self.W = float(eff["reaching_gain"])
         self.switching_law = int(eff["switching_law"])
         self.phi = float(eff["boundary_layer"])
+        self.eta = float(eff["equivalent_control_weight"])
         self.cancel_sqrt_damper = bool(eff["cancel_sqrt_damper"])
         self.compensate_spool_lag = bool(eff["compensate_spool_lag"])
         self.k6 = float(eff["spool_lag_gain"])
@@ -440,8 +476,9 @@ class ReferenceController:
         if self.override:
             v_c_raw = self.override_pressure
         else:
+            equivalent = self.c1 * x3 + self.c2 * x4 - (self.K_t / self.M_u) * x2
             force = -sum_lg - (self.M_s * self.M_u / self.D) * (
-                self.c1 * x3 + self.c2 * x4 - (self.K_t / self.M_u) * x2 + self.W * sigma)
+                self.eta * equivalent + self.W * sigma)
             v_c_raw = force / self.A
         v_c, sat_p = clip(v_c_raw, self.ratio * self.P_s)
 

@@ -13,7 +13,9 @@ Plant (spec section 2):
     F_p    = -K_l d - K_n d^3 + C_l dv + C_s |dv| + C_n sqrt(|dv|) sgn(dv) + F_stop(d)
     F_stop = -k_bs (d - x_b) if d > x_b;  -k_bs (d + x_b) if d < -x_b;  0 otherwise
     M_s x3' =  F_p + A x5
-    M_u x4' = -F_p - K_t (x2 - r) - A x5
+    M_u x4' = -F_p + F_t - A x5
+    F_t     = max(K_t (r - x2), -(M_s + M_u) g)   tyre_lift_off = True (default), g = 9.80665
+    F_t     = K_t (r - x2)                        tyre_lift_off = False (the paper's linear tyre)
     x5'     = theta (-beta x5 - alpha A (x3 - x4) + gamma q)
     q       = x6 sqrt(|P_s - sgn(x6) x5|) sgn(P_s - sgn(x6) x5)
     x6'     = (-x6 + k u) / tau,  |x6| <= x6_max (hard stop)
@@ -24,6 +26,18 @@ as the FMU sees them, and the integration is restarted at every point where an i
 
 Numerical treatment
 -------------------
+* Tyre contact (unilateral, spec section 2): F_t has a kink where K_t (r - x2) = -(M_s + M_u) g
+  (the wheel leaves the road / touches down). It is integrated as a hybrid system with a mode,
+  "on the road" (F_t = K_t (r - x2)) or "airborne" (F_t = -(M_s + M_u) g), each smooth, and the
+  switching function g_t = K_t (r - x2) + (M_s + M_u) g:
+    - LSODA (primary): after each integration piece the sign of g_t over the piece is checked
+      with the cubic Hermite interpolant through g_t and dg_t/dt = -K_t x4 at its two ends
+      (sampled at 33 points); if it comes within 1e-3 (M_s + M_u) g (about 0.04 mm of tyre
+      deflection) of the switch, the piece is redone with solve_ivp(method="LSODA") and a
+      terminal event g_t = 0 in the direction that leaves the mode; at the event the mode
+      switches and LSODA restarts from the event state. A mode is chosen at every restart from
+      the sign of g_t (or, at g_t = 0, from the sign of dg_t/dt).
+    - Radau (check): the same event as a terminal solve_ivp event in its event loop.
 * Spool: with u constant over a step, x6' = (k u - x6)/tau is linear and monotone towards k u,
   so the hard-stopped spool is known in closed form,
       x6(t) = clip(k u + (x6(t0) - k u) exp(-(t - t0)/tau), -x6_max, x6_max),
@@ -58,6 +72,14 @@ test bounds of 1e-5 m (body position), 0.5 % (RMS body acceleration), 0.5 % (pre
     hard-stop events):          LSODA vs Radau: max|dx1| 8.0e-11 m, RMS acc 6.5e-8,
                                 pressure 1.4e-9 of peak, max|dx6| 1.7e-16 m
   (test_reference_self_agreement re-checks short pieces of this on every run.)
+    wheel lift-off, passive, road dropping 9 cm along a 4 ms ramp at 0.5 s, 1 ms steps
+    (tests/python/test_tyre_lift_off.py):
+                                LSODA 1e-10 vs Radau 1e-10 (both with contact events), 1.2 s:
+                                max|dx1|, |dx2| 1.6e-10 m, the 4 switch times within 1e-8 s
+                                LSODA 1e-10 vs LSODA 1e-12 / atol x0.1, 2 s (8 switches):
+                                9.4e-10 m
+                                free fall while airborne: d(M_s x3 + M_u x4)/dt = -(M_s+M_u) g
+                                to 9e-13 relative
   Runtime of the primary method on 2 cores: passive 10 s / 1 ms ~1-2.5 s, active 10 s / 1 ms
   ~7-15 s (one restart per step, since the current changes every step).
 """
@@ -69,6 +91,8 @@ from dataclasses import dataclass, fields, asdict
 
 import numpy as np
 from scipy.integrate import ode, solve_ivp
+
+G = 9.80665  # standard gravity [m/s^2], spec section 2 (tyre contact)
 
 OUTPUT_NAMES = (
     "body.position",
@@ -108,6 +132,7 @@ class PlantParams:
     spool_limit: float = 0.01  # x6_max [m]
     hydraulic_scale: float = 1.0  # theta [-]
     actuator_enabled: bool = True
+    tyre_lift_off: bool = True  # unilateral tyre (spec section 2); False: linear tyre
     initial_body_position: float = 0.0
     initial_wheel_position: float = 0.0
     initial_body_velocity: float = 0.0
@@ -125,7 +150,23 @@ class PlantParams:
 
     @staticmethod
     def names():
+        """The Real parameters and `actuator_enabled` (the names the fmpy interface tests take
+        as Real parameters after removing actuator_enabled); `tyre_lift_off`, a later Boolean,
+        is in boolean_names() and all_names() only."""
+        return [f.name for f in fields(PlantParams) if f.name != "tyre_lift_off"]
+
+    @staticmethod
+    def boolean_names():
+        return ["actuator_enabled", "tyre_lift_off"]
+
+    @staticmethod
+    def all_names():
         return [f.name for f in fields(PlantParams)]
+
+    @property
+    def static_tyre_load(self) -> float:
+        """(M_s + M_u) g [N]: the weight the tyre carries at equilibrium."""
+        return (self.sprung_mass + self.unsprung_mass) * G
 
 
 # --------------------------------------------------------------------------------------------
@@ -194,6 +235,28 @@ class _Model:
         self.x6max = float(p.spool_limit)
         self.theta = float(p.hydraulic_scale)
         self.active = bool(p.actuator_enabled)
+        self.lift_off = bool(p.tyre_lift_off)
+        self.W = (self.Ms + self.Mu) * G  # static tyre load [N]
+
+    def tyre_force(self, x2, r):
+        """F_t on the wheel (continuous in x2; kink at the lift-off point when lift-off)."""
+        f = self.Kt * (r - x2)
+        if self.lift_off and f < -self.W:
+            return -self.W
+        return f
+
+    def tyre_switch(self, x2, r):
+        """g_t = K_t (r - x2) + (M_s + M_u) g: > 0 on the road, < 0 airborne."""
+        return self.Kt * (r - x2) + self.W
+
+    def mode_at(self, x2, x4, r):
+        """True (on the road) or False (airborne) for a restart at this state."""
+        if not self.lift_off:
+            return True
+        g = self.tyre_switch(x2, r)
+        if g != 0.0:
+            return bool(g > 0.0)
+        return bool(-self.Kt * x4 >= 0.0)
 
     # passive suspension force on the body and its partial derivatives
     def fp(self, d, dv):
@@ -253,15 +316,24 @@ class _Model:
         return (self.fp(x1 - x2, x4 - x3) + self.A * x5) / self.Ms
 
     def energy(self, x1, x2, x3, x4, r=0.0):
-        """mechanical energy: kinetic + springs (linear, cubic) + tyre + bump stop."""
+        """mechanical energy: kinetic + springs (linear, cubic) + tyre + bump stop.
+
+        The tyre's potential is that of its force: 0.5 K_t (x2 - r)^2 on the road; with
+        lift-off, beyond the lift-off point delta0 = (M_s + M_u) g / K_t it grows linearly,
+        0.5 K_t delta0^2 + (M_s + M_u) g (x2 - r - delta0)."""
         d = np.asarray(x1) - np.asarray(x2)
         over = np.maximum(np.abs(d) - self.xb, 0.0)
+        td = np.asarray(x2, dtype=float) - r
+        tyre = 0.5 * self.Kt * td**2
+        if self.lift_off:
+            d0 = self.W / self.Kt
+            tyre = np.where(td > d0, 0.5 * self.Kt * d0**2 + self.W * (td - d0), tyre)
         return (
             0.5 * self.Ms * np.asarray(x3) ** 2
             + 0.5 * self.Mu * np.asarray(x4) ** 2
             + 0.5 * self.Kl * d**2
             + 0.25 * self.Kn * d**4
-            + 0.5 * self.Kt * (np.asarray(x2) - r) ** 2
+            + tyre
             + 0.5 * self.kbs * over**2
         )
 
@@ -295,8 +367,20 @@ def _atol(n, scale=1.0):
     return scale * np.array(_ATOL[:n])
 
 
+# cubic Hermite basis on [0, 1] at 33 points, for the sign check of the tyre switching function
+_S = np.linspace(0.0, 1.0, 33)
+_H00 = 2 * _S**3 - 3 * _S**2 + 1
+_H10 = _S**3 - 2 * _S**2 + _S
+_H01 = -2 * _S**3 + 3 * _S**2
+_H11 = _S**3 - _S**2
+# a piece whose interpolated g_t comes within this fraction of (M_s + M_u) g of the switch is
+# redone with event location
+_CONTACT_MARGIN = 1e-3
+
+
 class _LsodaIntegrator:
-    """ODEPACK LSODA with analytic Jacobian; spool in closed form; x1..x4(+x5) integrated."""
+    """ODEPACK LSODA with analytic Jacobian; spool in closed form; x1..x4(+x5) integrated;
+    the tyre contact as a hybrid mode with located switches (module docstring)."""
 
     def __init__(self, m: _Model, rtol: float, atol_scale: float):
         self.m = m
@@ -306,30 +390,38 @@ class _LsodaIntegrator:
         self.seg = (0.0, 0.0, 0.0)
         self.r = 0.0
         self.solver = None
+        self.contact = True  # on the road (F_t = K_t (r - x2)); False: airborne (F_t = -W)
+        self.switches = []  # (time, True for touch-down / False for lift-off)
+        self.redone = 0  # pieces redone with event location
+
+    def _ft(self, x2):
+        return self.m.Kt * (self.r - x2) if self.contact else -self.m.W
 
     def _f(self, t, y):
         m = self.m
         x1, x2, x3, x4 = y[0], y[1], y[2], y[3]
         f = m.fp(x1 - x2, x4 - x3)
+        ft = self._ft(x2)
         if self.n == 5:
             x5 = y[4]
             x6 = m.spool(t, self.seg)
             fa = m.A * x5
-            return [x3, x4, (f + fa) / m.Ms, (-f - m.Kt * (x2 - self.r) - fa) / m.Mu,
+            return [x3, x4, (f + fa) / m.Ms, (-f + ft - fa) / m.Mu,
                     m.theta * (-m.beta * x5 - m.alpha * m.A * (x3 - x4) + m.gamma * m.flow(x5, x6))]
-        return [x3, x4, f / m.Ms, (-f - m.Kt * (x2 - self.r)) / m.Mu]
+        return [x3, x4, f / m.Ms, (-f + ft) / m.Mu]
 
     def _j(self, t, y):
         m = self.m
         x1, x2, x3, x4 = y[0], y[1], y[2], y[3]
         dd, dv = m.fp_jac(x1 - x2, x4 - x3)
+        kt = m.Kt if self.contact else 0.0
         n = self.n
         J = np.zeros((n, n))
         J[0, 2] = 1.0
         J[1, 3] = 1.0
         # dF/dx1 = dd, dF/dx2 = -dd, dF/dx3 = -dv, dF/dx4 = dv
         J[2, 0], J[2, 1], J[2, 2], J[2, 3] = dd / m.Ms, -dd / m.Ms, -dv / m.Ms, dv / m.Ms
-        J[3, 0], J[3, 1], J[3, 2], J[3, 3] = (-dd / m.Mu, (dd - m.Kt) / m.Mu, dv / m.Mu,
+        J[3, 0], J[3, 1], J[3, 2], J[3, 3] = (-dd / m.Mu, (dd - kt) / m.Mu, dv / m.Mu,
                                               -dv / m.Mu)
         if n == 5:
             x6 = m.spool(t, self.seg)
@@ -341,25 +433,73 @@ class _LsodaIntegrator:
             J[4, 4] = m.theta * (-m.beta + m.gamma * dq5)
         return J
 
-    def restart(self, t, y):
+    def restart(self, t, y, contact=None):
+        """Restart at (t, y); the contact mode from the state unless given."""
+        if contact is None:
+            contact = self.m.mode_at(y[1], y[3], self.r)
+            if bool(contact) != self.contact:  # switched by an input change at a point
+                self.switches.append((t, bool(contact)))
+        self.contact = bool(contact)
         s = ode(self._f, self._j)
         s.set_integrator("lsoda", rtol=self.rtol, atol=self.atol, nsteps=10**6,
                          max_order_ns=12, max_order_s=5)
         s.set_initial_value(list(y[: self.n]), t)
         self.solver = s
 
+    def _piece_ok(self, t0, y0, t1, y1):
+        """True when the cubic Hermite interpolant of g_t over [t0, t1] stays on the mode's
+        side of the switch with margin (or when the tyre is linear)."""
+        m = self.m
+        if not m.lift_off:
+            return True
+        h = t1 - t0
+        g0, g1 = m.tyre_switch(y0[1], self.r), m.tyre_switch(y1[1], self.r)
+        d0, d1 = -m.Kt * y0[3] * h, -m.Kt * y1[3] * h
+        p = g0 * _H00 + d0 * _H10 + g1 * _H01 + d1 * _H11
+        margin = _CONTACT_MARGIN * m.W
+        return bool(p.min() > margin) if self.contact else bool(p.max() < -margin)
+
+    def _locate(self, t0, y0, t1):
+        """[t0, t1] again with solve_ivp LSODA and a terminal event where g_t leaves the
+        mode's side: (t, y, switched)."""
+        m = self.m
+
+        def leave(t, y):
+            return m.Kt * (self.r - y[1]) + m.W
+        leave.terminal = True
+        leave.direction = -1.0 if self.contact else 1.0
+        sol = solve_ivp(self._f, (t0, t1), np.asarray(y0, dtype=float), method="LSODA",
+                        jac=self._j, rtol=self.rtol, atol=self.atol, events=[leave])
+        if sol.status < 0:
+            raise RuntimeError(f"solve_ivp LSODA failed at t={sol.t[-1]}: {sol.message}")
+        if sol.status == 1:
+            return float(sol.t_events[0][0]), [float(v) for v in sol.y_events[0][0]], True
+        return t1, [float(v) for v in sol.y[:, -1]], False
+
     def advance(self, t1):
         s = self.solver
-        hit = self.m.spool_hit_time(self.seg) if self.n == 5 else None
-        if hit is not None and s.t < hit < t1:
-            s.integrate(hit)
+        switches = 0
+        while s.t < t1:
+            t0, y0 = s.t, list(s.y)
+            hit = self.m.spool_hit_time(self.seg) if self.n == 5 else None
+            tend = hit if (hit is not None and t0 < hit < t1) else t1
+            s.integrate(tend)
             if not s.successful():
-                raise RuntimeError("lsoda failed")
-            self.restart(hit, s.y)
-            s = self.solver
-        s.integrate(t1)
-        if not s.successful():
-            raise RuntimeError(f"lsoda failed at t={s.t}")
+                raise RuntimeError(f"lsoda failed at t={s.t}")
+            if not self._piece_ok(t0, y0, tend, s.y):
+                self.redone += 1
+                te, ye, switched = self._locate(t0, y0, tend)
+                if switched:
+                    switches += 1
+                    if switches > 1000:
+                        raise RuntimeError(f"tyre contact chatters near t={te}")
+                    self.switches.append((te, not self.contact))
+                    self.restart(te, ye, contact=not self.contact)
+                    s = self.solver
+                    continue
+            if tend < t1:  # the spool reached its stop: kink, restart there
+                self.restart(tend, s.y, contact=self.contact)
+                s = self.solver
         y = list(s.y)
         if self.n == 5:
             y.append(self.m.spool(t1, self.seg))
@@ -369,7 +509,8 @@ class _LsodaIntegrator:
 
 
 class _RadauIntegrator:
-    """solve_ivp Radau with analytic Jacobian; x6 integrated as a state with a hard stop."""
+    """solve_ivp Radau with analytic Jacobian; x6 integrated as a state with a hard stop; the
+    tyre contact switches as terminal events."""
 
     def __init__(self, m: _Model, rtol: float, atol_scale: float):
         self.m = m
@@ -381,32 +522,36 @@ class _RadauIntegrator:
         self.t = 0.0
         self.y = None
         self.stopped = 0  # +1 / -1 while held at the stop, 0 otherwise
+        self.contact = True
+        self.switches = []
 
     def _f(self, t, y):
         m = self.m
         x1, x2, x3, x4 = y[0], y[1], y[2], y[3]
         f = m.fp(x1 - x2, x4 - x3)
+        ft = m.Kt * (self.r - x2) if self.contact else -m.W
         if self.n == 6:
             x5, x6 = y[4], y[5]
             if self.stopped:
                 x6 = self.stopped * m.x6max
             fa = m.A * x5
             dx6 = 0.0 if self.stopped else (m.kv * self.u - x6) / m.tau
-            return np.array([x3, x4, (f + fa) / m.Ms, (-f - m.Kt * (x2 - self.r) - fa) / m.Mu,
+            return np.array([x3, x4, (f + fa) / m.Ms, (-f + ft - fa) / m.Mu,
                              m.theta * (-m.beta * x5 - m.alpha * m.A * (x3 - x4)
                                         + m.gamma * m.flow(x5, x6)), dx6])
-        return np.array([x3, x4, f / m.Ms, (-f - m.Kt * (x2 - self.r)) / m.Mu])
+        return np.array([x3, x4, f / m.Ms, (-f + ft) / m.Mu])
 
     def _j(self, t, y):
         m = self.m
         x1, x2, x3, x4 = y[0], y[1], y[2], y[3]
         dd, dv = m.fp_jac(x1 - x2, x4 - x3)
+        kt = m.Kt if self.contact else 0.0
         n = self.n
         J = np.zeros((n, n))
         J[0, 2] = 1.0
         J[1, 3] = 1.0
         J[2, 0], J[2, 1], J[2, 2], J[2, 3] = dd / m.Ms, -dd / m.Ms, -dv / m.Ms, dv / m.Ms
-        J[3, 0], J[3, 1], J[3, 2], J[3, 3] = (-dd / m.Mu, (dd - m.Kt) / m.Mu, dv / m.Mu,
+        J[3, 0], J[3, 1], J[3, 2], J[3, 3] = (-dd / m.Mu, (dd - kt) / m.Mu, dv / m.Mu,
                                               -dv / m.Mu)
         if n == 6:
             x6 = self.stopped * m.x6max if self.stopped else y[5]
@@ -424,6 +569,10 @@ class _RadauIntegrator:
     def restart(self, t, y):
         self.t = t
         self.y = np.array(y[: self.n], dtype=float)
+        contact = self.m.mode_at(self.y[1], self.y[3], self.r)
+        if contact != self.contact:  # switched by an input change at a point
+            self.switches.append((t, contact))
+        self.contact = contact
         self._update_stop()
 
     def _update_stop(self):
@@ -443,8 +592,9 @@ class _RadauIntegrator:
 
     def advance(self, t1):
         m = self.m
+        switches = 0
         while self.t < t1:
-            events = None
+            events = []
             if self.n == 6 and not self.stopped:
                 def hit_hi(t, y):
                     return y[5] - m.x6max
@@ -453,19 +603,33 @@ class _RadauIntegrator:
                 def hit_lo(t, y):
                     return y[5] + m.x6max
                 hit_lo.terminal, hit_lo.direction = True, -1
-                events = [hit_hi, hit_lo]
+                events += [hit_hi, hit_lo]
+            if m.lift_off:
+                def leave(t, y):
+                    return m.Kt * (self.r - y[1]) + m.W
+                leave.terminal = True
+                leave.direction = -1.0 if self.contact else 1.0
+                events.append(leave)
             sol = solve_ivp(self._f, (self.t, t1), self.y, method="Radau", jac=self._j,
-                            rtol=self.rtol, atol=self.atol, events=events)
+                            rtol=self.rtol, atol=self.atol, events=events or None)
             if sol.status < 0:
                 raise RuntimeError(sol.message)
             self.t = float(sol.t[-1])
             self.y = sol.y[:, -1].copy()
-            if sol.status == 1:  # spool reached the stop
-                if self.y[5] > 0:
-                    self.y[5] = m.x6max
-                else:
-                    self.y[5] = -m.x6max
-                self._update_stop()
+            if sol.status == 1:
+                fired = [ev for ev, te in zip(events, sol.t_events) if len(te)]
+                if fired and fired[0].__name__ == "leave":
+                    switches += 1
+                    if switches > 1000:
+                        raise RuntimeError(f"tyre contact chatters near t={self.t}")
+                    self.contact = not self.contact
+                    self.switches.append((self.t, self.contact))
+                else:  # spool reached the stop
+                    if self.y[5] > 0:
+                        self.y[5] = m.x6max
+                    else:
+                        self.y[5] = -m.x6max
+                    self._update_stop()
             if sol.status == 0:
                 self.t = t1
         y = list(self.y)
@@ -520,13 +684,19 @@ def simulate(t, r, u=None, params: PlantParams | None = None, method: str = "lso
         y = integ.advance(float(t[k + 1]))
         Y[k + 1] = y
         R[k + 1] = rk
-    return outputs_from_states(m, t, Y, R)
+    out = outputs_from_states(m, t, Y, R)
+    # located tyre contact switches: (time, True at touch-down / False at lift-off)
+    out["tyre_switches"] = list(integ.switches)
+    return out
 
 
 def outputs_from_states(m: _Model, t, Y, R):
     acc = np.array([m.acc_body(row) for row in Y])
     x5 = Y[:, 4] if m.active else np.zeros(len(t))
     x6 = Y[:, 5] if m.active else np.zeros(len(t))
+    ft = m.Kt * (np.asarray(R, dtype=float) - Y[:, 1])
+    if m.lift_off:
+        ft = np.maximum(ft, -m.W)
     return {
         "time": np.asarray(t, dtype=float),
         "body.position": Y[:, 0].copy(),
@@ -539,6 +709,8 @@ def outputs_from_states(m: _Model, t, Y, R):
         "valve.position": x6.copy(),
         "suspension.deflection": Y[:, 0] - Y[:, 1],
         "tyre.deflection": Y[:, 1] - R,
+        "tyre.force": ft,
+        "tyre.dynamic_load_ratio": ft / m.W,
     }
 
 

@@ -1,8 +1,20 @@
 """The Rust master's closed-loop result on paper-bump against a closed loop written here from
 the two independent Python references: reference_plant.py (scipy LSODA, restarted at every
-communication point with r and u held) and reference_controller.py (the sampled controller,
-its internal states integrated with DOP853). The measures of spec section 5 are computed here
-too, the Wk weighting included, without the project's Rust code."""
+communication point where r or u changes, both held over the step, the tyre contact as located
+events) and
+reference_controller.py (the sampled controller, its internal states integrated with DOP853).
+The measures of spec section 5 are computed here too, the Wk weighting included, without the
+project's Rust code.
+
+Cases (each: the master's active and passive runs, every measure within 1 %):
+- paper-bump as the scenario file has it (the default preset, comfort) at a 1e-4 s
+  communication step (the master is run with --step 1e-4);
+- paper-bump with preset = tuned named explicitly (a scenario file derived here from
+  scenarios/paper-bump.toml), at the file's 1 ms step;
+- paper-bump-paper-preset (preset = paper in the file), 1 ms.
+The preset each case compares is checked from the scenario file as read, before the runs.
+Run times (2 shared cores, measured): the comfort case at 0.1 ms about 32 s (reference closed
+loop 28 s of it, the master 1.4 s), each 1 ms case about 5 s; printed with -s."""
 
 from __future__ import annotations
 
@@ -11,6 +23,8 @@ import math
 import os
 import subprocess
 import sys
+import time
+import tomllib
 
 import numpy as np
 import pytest
@@ -59,14 +73,19 @@ def wk_rms(x, dt):
     return math.sqrt(np.sum(weight * np.abs(spectrum) ** 2 * wk_magnitude(f) ** 2) / n**2)
 
 
-def closed_loop_reference(stop_time, step, active, controller_params=None, rtol=1e-9):
-    p = rp.PlantParams(actuator_enabled=active)
+def closed_loop_reference(stop_time, step, active, controller_params=None, rtol=1e-9,
+                          plant_params=None):
+    """Gauss-Seidel sampled loop: at t_k the controller reads the plant's state and gives u_k;
+    r_k and u_k are held over [t_k, t_k+1). The plant integrator restarts only where r or u
+    changes (it always restarts with the controller on, whose u changes every step)."""
+    p = rp.PlantParams(actuator_enabled=active).replace(**(plant_params or {}))
     m = rp._Model(p)
     integ = rp._LsodaIntegrator(m, rtol, 1.0)
     ctrl = rc.ReferenceController(controller_params or {}) if active else None
     y = rp._initial_state(p)
     n = int(round(stop_time / step))
     rows = []
+    held = None
     for k in range(n + 1):
         t = k * step
         r = float(rp.paper_bump(t))
@@ -81,9 +100,11 @@ def closed_loop_reference(stop_time, step, active, controller_params=None, rtol=
             break
         if ctrl:
             ctrl.advance(x, step)
-        integ.r = r
-        integ.seg = (t, y[5], m.kv * u)
-        integ.restart(t, y)
+        if held != (r, u):
+            integ.r = r
+            integ.seg = (t, y[5], m.kv * u)
+            integ.restart(t, y)
+            held = (r, u)
         y = integ.advance((k + 1) * step)
     return np.array(rows), p
 
@@ -111,26 +132,98 @@ def measures(rows, p, dt):
     return out
 
 
-@pytest.mark.parametrize("scenario,controller_params", [("paper-bump", {}),
-                                                        ("paper-bump-paper-preset", {"preset": 2})])
-def test_master_closed_loop_matches_the_python_reference(suspension, tmp_path, scenario,  # noqa: F811
-                                                         controller_params):
-    res = subprocess.run([suspension, "run", scenario, "--out", str(tmp_path), "--no-plot"],
-                         cwd=REPO, capture_output=True, text=True, timeout=600)
+def toml_text(data: dict, prefix: str = "") -> str:
+    """A TOML file for a parsed scenario (scalars, then tables; enough for scenarios)."""
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, float)):
+            return repr(v)
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        raise TypeError(f"cannot write {v!r}")
+    lines = [f"{k} = {value(v)}" for k, v in data.items() if not isinstance(v, dict)]
+    text = "\n".join(lines) + "\n"
+    for k, v in data.items():
+        if isinstance(v, dict):
+            name = f"{prefix}{k}"
+            scalars = {a: b for a, b in v.items() if not isinstance(b, dict)}
+            text += f"\n[{name}]\n" + toml_text(scalars) if scalars else ""
+            text += toml_text({a: b for a, b in v.items() if isinstance(b, dict)}, name + ".")
+    return text if text.strip() else ""
+
+
+# (id, scenario in scenarios/, controller parameters set over the file's, --step, preset expected)
+CASES = [
+    ("paper-bump comfort 0.1 ms", "paper-bump", None, 1e-4, rc.PRESET_VALUES["comfort"]),
+    ("paper-bump tuned", "paper-bump", {"preset": rc.PRESET_VALUES["tuned"]}, None,
+     rc.PRESET_VALUES["tuned"]),
+    ("paper-bump-paper-preset", "paper-bump-paper-preset", None, None,
+     rc.PRESET_VALUES["paper"]),
+]
+
+
+@pytest.mark.parametrize("case,scenario,override,step,preset", CASES, ids=[c[0] for c in CASES])
+def test_master_closed_loop_matches_the_python_reference(suspension, tmp_path, case,  # noqa: F811
+                                                         scenario, override, step, preset):
+    path = os.path.join(REPO, "scenarios", f"{scenario}.toml")
+    with open(path, "rb") as f:
+        data = tomllib.load(f)
+    road = data["road"]
+    assert road["kind"] == "paper-bump"
+    assert road.get("a0", rp.PAPER_BUMP_A0) == rp.PAPER_BUMP_A0
+    assert road.get("b0", rp.PAPER_BUMP_B0) == rp.PAPER_BUMP_B0
+    assert data.get("algorithm", "gauss-seidel") == "gauss-seidel"
+    params = data.get("parameters", {})
+    controller_params = dict(params.get("controller", {}))
+    plant_params = dict(params.get("plant", {}))
+    if override:
+        controller_params.update(override)
+        data = dict(data, parameters=dict(params, controller=controller_params))
+        path = str(tmp_path / f"{scenario}-{case.split()[-1]}.toml")
+        with open(path, "w") as f:
+            f.write(toml_text(data))
+        name = os.path.splitext(os.path.basename(path))[0]
+    else:
+        name = scenario
+    # the design compared is the one the case names (the reference's default is comfort, as the
+    # FMU's is by spec section 3)
+    assert rc.ReferenceController(controller_params).params["preset"] == preset, case
+    duration = float(data["duration"])
+    h = float(step or data["step"])
+    args = [suspension, "run", path if override else scenario, "--out", str(tmp_path),
+            "--no-plot"]
+    if step:
+        args += ["--step", repr(step)]
+    t0 = time.perf_counter()
+    res = subprocess.run(args, cwd=REPO, capture_output=True, text=True, timeout=600)
+    t_master = time.perf_counter() - t0
     assert res.returncode == 0, res.stderr
-    master = json.loads((tmp_path / scenario / "measures.json").read_text())
+    master = json.loads((tmp_path / name / "measures.json").read_text())
+    assert master["step"] == pytest.approx(h, rel=1e-12)
+    assert master["duration"] == pytest.approx(duration, rel=1e-12)
+    timings = []
     for label, active in (("active", True), ("passive", False)):
-        rows, p = closed_loop_reference(10.0, 1e-3, active, controller_params)
-        ours = measures(rows, p, 1e-3)
-        worst = 0.0
+        t0 = time.perf_counter()
+        rows, p = closed_loop_reference(duration, h, active, controller_params,
+                                        plant_params=plant_params)
+        timings.append(time.perf_counter() - t0)
+        ours = measures(rows, p, h)
+        worst, worst_key = 0.0, None
         for key, value in ours.items():
             theirs = master[label][key]
             if value == 0.0:
                 assert abs(theirs) < 1e-12, (label, key, theirs)
                 continue
             rel = abs(theirs - value) / abs(value)
-            worst = max(worst, rel)
-            assert rel < 0.01, (scenario, label, key, theirs, value, rel)
-        report(f"{scenario} {label}: {len(ours)} measures, worst relative difference "
-               f"{worst:.2e}; RMS acc master {master[label]['rms_body_acceleration']:.5f}, "
-               f"reference {ours['rms_body_acceleration']:.5f} m/s2")
+            if rel > worst:
+                worst, worst_key = rel, key
+            assert rel < 0.01, (case, label, key, theirs, value, rel)
+        report(f"{case} {label} (h = {h:g} s): {len(ours)} measures, worst relative difference "
+               f"{worst:.2e} ({worst_key}); RMS acc master "
+               f"{master[label]['rms_body_acceleration']:.5f}, reference "
+               f"{ours['rms_body_acceleration']:.5f} m/s2")
+    report(f"{case}: run times master (active + passive) {t_master:.1f} s, reference active "
+           f"{timings[0]:.1f} s, passive {timings[1]:.1f} s")

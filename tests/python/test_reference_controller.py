@@ -15,12 +15,17 @@ import pytest
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
 from reference_controller import (  # noqa: E402
+    COMFORT,
     DEFAULTS,
     DESIGN_NAMES,
     OUTPUT_NAMES,
     ReferenceController,
+    TUNED,
     sliding_matrix,
 )
+
+# The tuned design through the custom preset (custom.* start at the comfort values).
+TUNED_AS_CUSTOM = {"preset": 3, **{f"custom.{k}": v for k, v in TUNED.items()}}
 
 # Plant nominal values, spec section 2 (written again here on purpose).
 MS, MU, KL, KN, CL, CS, CN, KT = 443.0, 40.0, 14671.0, 1.0e5, 100.0, 220.0, 41400.0, 124660.0
@@ -61,14 +66,15 @@ def q(x6, x5):
 # --------------------------------------------------------------------------- defaults / API
 
 def test_defaults_cover_the_parameters():
-    assert DEFAULTS["preset"] == 1
-    assert DEFAULTS["custom.surface_c1"] == 291.13
+    assert DEFAULTS["preset"] == 4  # comfort
+    assert DEFAULTS["custom.surface_c1"] == 34490.0
     assert DEFAULTS["custom.switching_law"] == 2
+    assert DEFAULTS["custom.equivalent_control_weight"] == 0.0
     assert DEFAULTS["nominal.spool_time_constant"] == pytest.approx(1.0 / 30.0, rel=1e-15)
     assert DEFAULTS["rules.count"] == 3
     assert [DEFAULTS[f"rule[{i}].centre"] for i in range(1, 8)] == \
         [-0.08, 0.0, 0.08, 0.16, 0.24, 0.32, 0.4]
-    assert len(DEFAULTS) == 54
+    assert len(DEFAULTS) == 55
 
 
 def test_output_and_design_names():
@@ -84,10 +90,12 @@ def test_output_and_design_names():
 
 
 def test_presets_in_effect():
-    t = ReferenceController({"custom.surface_c1": 5.0})  # ignored: preset tuned
+    t = ReferenceController({"preset": 1, "custom.surface_c1": 5.0})  # ignored: preset tuned
     assert t.design["design.surface_c1"] == 291.13
     assert t.design["design.switching_law"] == 2
     assert t.design["design.limit_current"] is True
+    assert t.design["design.equivalent_control_weight"] == 1.0
+    assert t.design["design.cancel_sqrt_damper"] is True
     p = ReferenceController({"preset": 2})
     d = p.design
     assert (d["design.surface_c1"], d["design.surface_c2"], d["design.surface_c3"]) == (1, 6, 8)
@@ -97,11 +105,85 @@ def test_presets_in_effect():
     assert not any(d[f"design.{k}"] for k in ("cancel_sqrt_damper", "compensate_spool_lag",
                                               "limit_current", "freeze_on_saturation"))
     assert (d["design.estimate_min"], d["design.estimate_max"]) == (0.1, 10.0)
+    assert d["design.equivalent_control_weight"] == 1.0
     c = ReferenceController({"preset": 3, "custom.reaching_gain": 70.0,
-                             "custom.switching_law": 1})
+                             "custom.switching_law": 1, "custom.equivalent_control_weight": 0.25})
     assert c.design["design.reaching_gain"] == 70.0
     assert c.design["design.switching_law"] == 1
-    assert c.design["design.surface_c3"] == 51.19
+    assert c.design["design.equivalent_control_weight"] == 0.25
+    assert c.design["design.surface_c3"] == 221.25  # custom.* start at comfort
+    assert c.eta == 0.25
+
+
+def test_comfort_is_the_default_and_the_spec_table():
+    """spec section 3, Presets, column `comfort` (written out here again from the spec)."""
+    for c in (ReferenceController(), ReferenceController({"preset": 4}),
+              ReferenceController({"preset": "comfort"})):
+        d = c.design
+        assert (d["design.surface_c1"], d["design.surface_c2"], d["design.surface_c3"]) == \
+            (34490.0, -40294.0, 221.25)
+        assert d["design.reaching_gain"] == 1435.0
+        assert d["design.switching_law"] == 2 and d["design.boundary_layer"] == 4.353
+        assert d["design.equivalent_control_weight"] == 0.0
+        assert d["design.cancel_sqrt_damper"] is False
+        assert d["design.compensate_spool_lag"] is True and d["design.spool_lag_gain"] == 400.0
+        assert d["design.limit_current"] is True and d["design.current_limit"] == 20.0
+        assert d["design.freeze_on_saturation"] is True
+        assert (d["design.estimate_min"], d["design.estimate_max"]) == (0.3, 3.0)
+        assert (c.eps, c.rho, c.omega_f, c.theta_hat) == (150.0, 1e14, 300.0, 0.5)
+    # the custom.* start values are the comfort column
+    assert {k: DEFAULTS[f"custom.{k}"] for k in COMFORT} == COMFORT
+    same = ReferenceController({"preset": 3})
+    assert {k: v for k, v in same.design.items()} == ReferenceController().design
+
+
+def test_comfort_design_figures():
+    """spec section 3: comfort poles -2286 and -0.67 +- 14.9j, reaching margin 1435 - 50.8,
+    (M_s M_u / (c3 M_u - M_s)) W = 3025 N below the 3118 N force limit."""
+    c = ReferenceController()
+    p = _poles(c)
+    assert p[0].real == pytest.approx(-0.67, abs=0.005)
+    assert p[0].imag == pytest.approx(14.9, abs=0.05)
+    assert p[1] == p[0].conjugate()
+    assert p[2].real == pytest.approx(-2286.0, abs=0.5) and p[2].imag == 0.0
+    assert c.design["design.surface_stable"] is True
+    roots = np.roots([221.25 * MU - MS, 34490.0 * MU + 40294.0 * MS, 221.25 * KT, 34490.0 * KT])
+    assert np.allclose(np.sort_complex(roots), np.sort_complex(np.array(p)), rtol=1e-10)
+    req = KT * 0.0163 / MU
+    assert c.design["design.reaching_margin"] == pytest.approx(1435.0 - req, rel=1e-14)
+    bound = MS * MU / (221.25 * MU - MS) * 1435.0
+    assert bound == pytest.approx(3025.0, abs=1.0)
+    assert bound < 0.9 * PS * A == pytest.approx(3118.0, abs=1.0)
+    # inside the layer the force command is bounded by that figure plus the passive terms:
+    # with d = dv = 0 (no passive terms) and s far outside the layer, |F| = bound exactly
+    for sign in (1.0, -1.0):
+        out = c.outputs((sign * 0.01, sign * 0.01, 0.0, 0.0, 0.0, 0.0))  # d = 0, s = 0.01 (c1 + c2)
+        assert abs(out["sliding.switching"]) == 1.0
+        assert out["force.command"] == pytest.approx(-sign * np.sign(34490.0 - 40294.0) * bound,
+                                                     rel=1e-13)
+        assert not out["saturation.pressure_command"]
+
+
+def test_comfort_linear_law_inside_the_layer():
+    """spec section 3: with eta = 0 and no damper cancellation the law inside the boundary
+    layer is approximately F = -2.40e7 d + 4.03e6 x2 - 1.54e5 x3 N. Central differences of
+    force.command at rest against those slopes (3 significant figures as printed; the
+    x1/x2 slopes include the linear spring K_l = 14671 of the rule consequent, which is 0.06 %
+    of 2.4e7, below the printed precision)."""
+    c = ReferenceController()
+    h = {0: 1e-7, 1: 1e-7, 2: 1e-6, 3: 1e-6}
+    slope = []
+    for i in range(4):
+        xp, xm = [0.0] * 6, [0.0] * 6
+        xp[i], xm[i] = h[i], -h[i]
+        slope.append((c.outputs(xp)["force.command"] - c.outputs(xm)["force.command"])
+                     / (2 * h[i]))
+    dF_dd = slope[0]  # x1 enters only through d (and s)
+    dF_dx2 = slope[1] + slope[0]  # F(d, x2): dF/dx2|_x1 = -dF/dd + dF/dx2|_d
+    assert dF_dd == pytest.approx(-2.40e7, rel=2.5e-3)
+    assert dF_dx2 == pytest.approx(4.03e6, rel=2.5e-3)
+    # x3 enters s (c3) and dv (C_l, C_s |dv|: asymmetric, so a central difference sees C_l)
+    assert slope[2] == pytest.approx(-1.54e5, rel=2.5e-3)
 
 
 # --------------------------------------------------------------------------- design
@@ -135,7 +217,7 @@ def test_design_paper_and_tuned_figures():
     assert paper.design["design.reaching_margin"] == pytest.approx(1.0 - req, rel=1e-14)
     assert req == pytest.approx(50.8, abs=0.01)
 
-    tuned = ReferenceController()
+    tuned = ReferenceController({"preset": 1})
     t = _poles(tuned)
     assert t[0].real == pytest.approx(-6.28, abs=0.01) and t[0].imag == 0.0
     assert t[1].real == pytest.approx(-30.0, abs=0.01)
@@ -187,8 +269,8 @@ def test_weights_default_shape():
 
 def test_rule_slopes_use_linearisation_deflection():
     # at a rule centre only that rule acts; its slope uses linearisation_deflection
-    par = {"rule[3].linearisation_deflection": 0.05, "custom.cancel_sqrt_damper": False,
-           "preset": 3}
+    par = {**TUNED_AS_CUSTOM, "rule[3].linearisation_deflection": 0.05,
+           "custom.cancel_sqrt_damper": False}
     c = ReferenceController(par)
     x = (0.05 + 0.08, 0.05, 0.0, 0.0, 0.0, 0.0)  # d = 0.08 = centre 3, x3 = x4 = 0
     out = c.outputs(x)
@@ -209,7 +291,7 @@ def test_switching_functions():
     assert sign.outputs((0.0,) * 6)["sliding.switching"] == 0.0
     assert sign.outputs((1e-9, 0, 0, 0, 0, 0))["sliding.switching"] == 1.0
     assert sign.outputs((-1e-9, 0, 0, 0, 0, 0))["sliding.switching"] == -1.0
-    bl = ReferenceController()
+    bl = ReferenceController({"preset": 1})
     # s = c3 x3 + x4
     assert bl.outputs((0, 0, 0, 0.2, 0, 0))["sliding.switching"] == pytest.approx(0.4)
     assert bl.outputs((0, 0, 0, 3.0, 0, 0))["sliding.switching"] == 1.0
@@ -221,7 +303,7 @@ def test_switching_functions():
 @pytest.mark.parametrize("law", [1, 2])
 def test_sliding_derivative_with_cancellation(law):
     """K_n = 0, cancel_sqrt_damper, x5 = v_c: ds/dt = K_t r / M_u - W sigma."""
-    c = ReferenceController({"preset": 3, "custom.switching_law": law,
+    c = ReferenceController({**TUNED_AS_CUSTOM, "custom.switching_law": law,
                              "nominal.spring_cubic_stiffness": 0.0})
     plant = dict(PLANT, Kn=0.0)
     rng = np.random.default_rng(3 + law)
@@ -244,6 +326,64 @@ def test_sliding_derivative_with_cancellation(law):
     assert checked > 100
 
 
+@pytest.mark.parametrize("eta", [0.0, 0.3, 1.0])
+def test_sliding_derivative_with_equivalent_control_weight(eta):
+    """The law with weight eta, passive terms cancelled (K_n = 0, cancel_sqrt_damper), x5 = v_c:
+    ds/dt = (1 - eta) (c1 x3 + c2 x4 - K_t x2 / M_u) + K_t r / M_u - W sigma, for the tuned and
+    the comfort surfaces (derived by hand from spec sections 2 and 3)."""
+    for design in (TUNED, COMFORT):
+        par = {"preset": 3, **{f"custom.{k}": v for k, v in design.items()},
+               "custom.cancel_sqrt_damper": True, "custom.equivalent_control_weight": eta,
+               "nominal.spring_cubic_stiffness": 0.0}
+        c = ReferenceController(par)
+        c1, c2, c3, W = (design[k] for k in ("surface_c1", "surface_c2", "surface_c3",
+                                             "reaching_gain"))
+        plant = dict(PLANT, Kn=0.0)
+        rng = np.random.default_rng(int(eta * 10) + 7)
+        checked = 0
+        for _ in range(600):
+            x1, x2 = rng.uniform(-0.05, 0.05, 2) * 10.0 ** rng.uniform(-4, 0)
+            if abs(x1 - x2) > XB:
+                continue
+            x3, x4 = rng.uniform(-1.0, 1.0, 2) * 10.0 ** rng.uniform(-4, 0, 2)
+            r = rng.uniform(-0.03, 0.03)
+            out = c.outputs((x1, x2, x3, x4, 0.0, 0.0))
+            if out["saturation.pressure_command"]:
+                continue
+            vc = out["pressure.command"]
+            a3, a4 = plant_accelerations((x1, x2, x3, x4, vc, 0.0), r, plant)
+            dsdt = c1 * x3 + c2 * x4 + c3 * a3 + a4
+            expected = ((1.0 - eta) * (c1 * x3 + c2 * x4 - KT * x2 / MU) + KT * r / MU
+                        - W * out["sliding.switching"])
+            scale = abs(c1 * x3) + abs(c2 * x4) + abs(KT * x2 / MU) + KT * 0.03 / MU + W
+            assert dsdt == pytest.approx(expected, rel=1e-9, abs=1e-11 * scale)
+            checked += 1
+        assert checked > 50, (design["surface_c1"], checked)
+
+
+def test_equivalent_control_weight_enters_linearly():
+    """force.command(eta) = force.command(0) - eta (M_s M_u / D)(c1 x3 + c2 x4 - K_t x2 / M_u)
+    when no clip binds (D = c3 M_u - M_s)."""
+    rng = np.random.default_rng(8)
+    base = {"preset": 3, "command_filter.bandwidth": 300.0}
+    c0 = ReferenceController({**base, "custom.equivalent_control_weight": 0.0})
+    checked = 0
+    for _ in range(300):
+        x = (rng.normal(0, 1e-4), rng.normal(0, 1e-4), rng.normal(0, 1e-3), rng.normal(0, 1e-3),
+             0.0, 0.0)
+        eta = float(rng.uniform(0, 1))
+        ce = ReferenceController({**base, "custom.equivalent_control_weight": eta})
+        f0, fe = c0.outputs(x), ce.outputs(x)
+        if f0["saturation.pressure_command"] or fe["saturation.pressure_command"]:
+            continue
+        k = MS * MU / (221.25 * MU - MS)
+        eq = 34490.0 * x[2] - 40294.0 * x[3] - KT * x[1] / MU
+        assert fe["force.command"] == pytest.approx(f0["force.command"] - eta * k * eq,
+                                                    rel=1e-10, abs=1e-9)
+        checked += 1
+    assert checked > 100
+
+
 # --------------------------------------------------------------------------- inner loop
 
 def _random_inner_state(rng):
@@ -253,7 +393,7 @@ def _random_inner_state(rng):
     return [x1, x2, x3, x4, x5]
 
 
-@pytest.mark.parametrize("preset", [1, 2])
+@pytest.mark.parametrize("preset", [1, 2, 4])
 def test_ideal_spool_realises_the_flow_law(preset):
     """x6 = x6_d (not clipped): gamma q(x6, x5) = beta x5 + alpha A (x3-x4) + (dv_cf - eps e)/th."""
     rng = np.random.default_rng(10 + preset)
@@ -425,7 +565,7 @@ def test_advance_zero_step_and_negative_step():
         c.advance((0.0,) * 6, -1e-3)
 
 
-@pytest.mark.parametrize("preset,rho", [(1, 1e11), (2, 1e10), (2, 1e14)])
+@pytest.mark.parametrize("preset,rho", [(1, 1e11), (2, 1e10), (2, 1e14), (4, 1e11)])
 def test_estimate_stays_within_bounds_in_long_random_run(preset, rho):
     rng = np.random.default_rng(30 + preset)
     c = ReferenceController({"preset": preset, "adaptation.rho": rho})
@@ -465,8 +605,11 @@ def test_estimate_stays_within_bounds_in_long_random_run(preset, rho):
     {"rules.count": 8},
     {"rule[2].centre": -0.08},
     {"rules.count": 5, "rule[5].centre": 0.1},
-    {"preset": 4},
+    {"preset": 5},
+    {"preset": 0},
     {"preset": 3, "custom.switching_law": 3},
+    {"preset": 3, "custom.equivalent_control_weight": 1.5},
+    {"preset": 3, "custom.equivalent_control_weight": -0.1},
     {"no.such.parameter": 1.0},
 ])
 def test_invalid_parameters(params):
@@ -478,6 +621,10 @@ def test_valid_edge_parameters():
     ReferenceController({"rules.count": 2, "rule[3].centre": -5.0})  # rule 3 unused
     ReferenceController({"adaptation.initial_estimate": 3.0})
     ReferenceController({"preset": 2, "adaptation.initial_estimate": 0.1})
+    ReferenceController({"preset": 3, "custom.equivalent_control_weight": 1.0})
+    ReferenceController({"preset": 3, "custom.equivalent_control_weight": 0.0})
+    # an out-of-range custom value does not matter while another preset is in effect
+    ReferenceController({"preset": 1, "custom.equivalent_control_weight": 1.5})
 
 
 def _projected_exact(th0, v0, vc, x5, phi_m, rho, h, lo, hi, omega=300.0):
