@@ -1,4 +1,4 @@
-//! The performance measures of model-spec.md section 5, from a run's recorded columns.
+//! The performance measures of docs/model.md, from a run's recorded columns.
 
 use crate::master::Results;
 use rustfft::{num_complex::Complex, FftPlanner};

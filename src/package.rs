@@ -181,7 +181,9 @@ fn escape(text: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// The FMU's documentation/index.html: what it is and every variable, from the description.
+/// The FMU's documentation/index.html: what it is, how its statuses are meant, its
+/// enumerations (the controller's presets with their numbers), its log categories and every
+/// variable, all from the description.
 fn documentation(md: &fmi2_description::ModelDescription) -> String {
     let mut rows = String::new();
     for v in md.variables() {
@@ -200,12 +202,56 @@ fn documentation(md: &fmi2_description::ModelDescription) -> String {
             escape(v.description.as_deref().unwrap_or(""))
         ));
     }
+    let mut enumerations = String::new();
+    for t in md
+        .type_definitions
+        .iter()
+        .flat_map(|d| &d.simple_types)
+        .filter(|t| t.enumeration.is_some())
+    {
+        enumerations.push_str(&format!(
+            "<h3><code>{}</code></h3>\n<p>{}</p>\n<table><tr><th>value</th><th>name</th><th>meaning</th></tr>\n",
+            escape(&t.name),
+            escape(t.description.as_deref().unwrap_or(""))
+        ));
+        for item in t.enumeration.iter().flat_map(|e| &e.items) {
+            enumerations.push_str(&format!(
+                "<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>\n",
+                item.value,
+                escape(&item.name),
+                escape(item.description.as_deref().unwrap_or(""))
+            ));
+        }
+        enumerations.push_str("</table>\n");
+    }
+    if !enumerations.is_empty() {
+        enumerations = format!("<h2>Enumerations</h2>\n{enumerations}");
+    }
+    let categories: String = md
+        .log_categories
+        .iter()
+        .flat_map(|c| &c.categories)
+        .map(|c| {
+            format!(
+                "<tr><td><code>{}</code></td><td>{}</td></tr>\n",
+                escape(&c.name),
+                escape(c.description.as_deref().unwrap_or(""))
+            )
+        })
+        .collect();
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{name}</title>\
 <style>body{{font-family:sans-serif;max-width:70em;margin:2em auto}}td,th{{border-bottom:1px solid #ccc;padding:2px 8px;text-align:left}}</style></head><body>\n\
-<h1>{name}</h1>\n<p>{description}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>. The equations are those of \
-<code>model-spec.md</code> in the active-suspension project; see its README and docs/ for the integrator, the tests and the measured accuracy.</p>\n\
-<table><tr><th>name</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
+<h1>{name}</h1>\n<p>{description}</p>\n<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>. The equations, parameters and their sources are in \
+<code>docs/model.md</code> of the active-suspension project; its README and docs/ describe the integrator, the tests and the measured accuracy.</p>\n\
+<h2>Statuses</h2>\n<p>In normal operation every function returns <code>fmi2OK</code>. Reaching an operating limit (the events listed under \
+<code>logEvents</code> below) is normal operation: it is logged once on entry and once on release with status OK, and the step \
+returns <code>fmi2OK</code>, so masters that stop at any other status (OMSimulator, fmusim) run on. <code>fmi2Warning</code> \
+is kept for results to distrust (listed under <code>logStatusWarning</code>). <code>fmi2Discard</code> from <code>fmi2DoStep</code> \
+means the step could not be completed and the state is that before the step; <code>fmi2Error</code> means a call was refused \
+(a bad argument or a call out of sequence), with a message through the logger, and nothing changed.</p>\n\
+{enumerations}<h2>Log categories</h2>\n<table><tr><th>category</th><th>what it carries</th></tr>\n{categories}</table>\n\
+<h2>Variables</h2>\n<table><tr><th>name</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>description</th></tr>\n{rows}</table>\n</body></html>\n",
         name = escape(&md.model_name),
         description = escape(md.description.as_deref().unwrap_or("")),
         guid = escape(&md.guid),

@@ -1,4 +1,4 @@
-//! Road elevation profiles r(t) of model-spec.md section 4.
+//! Road elevation profiles r(t) of docs/model.md.
 
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};

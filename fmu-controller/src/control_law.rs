@@ -1,4 +1,4 @@
-//! The control law of model-spec.md section 3, in the spec's symbols: the Takagi-Sugeno fuzzy
+//! The control law of docs/model.md, in the spec's symbols: the Takagi-Sugeno fuzzy
 //! sliding-mode pressure command (outer loop) and the adaptive pressure tracking that turns it
 //! into the servo-valve current (inner loop).
 //!

@@ -1,4 +1,4 @@
-//! The design check of model-spec.md section 3: the reduced-order dynamics on the sliding
+//! The design check of docs/model.md: the reduced-order dynamics on the sliding
 //! surface and the reaching margin.
 //!
 //! On s = 0 the wheel velocity is x4 = -c1 x1 - c2 x2 - c3 x3, and the equivalent control

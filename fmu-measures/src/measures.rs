@@ -1,4 +1,4 @@
-//! The measures of model-spec.md section 5, kept running over the communication points of a
+//! The measures of docs/model.md, kept running over the communication points of a
 //! co-simulation. A measure at t_k is taken over the samples at t_1 .. t_k (the start adds
 //! nothing when the car starts at rest), the same samples the master's own measures use.
 

@@ -1,4 +1,4 @@
-//! The quarter car with its electro-hydraulic actuator, as in model-spec.md section 2.
+//! The quarter car with its electro-hydraulic actuator, as in docs/model.md.
 //!
 //! Displacements are upward from static equilibrium (gravity left out). The state integrated
 //! implicitly is x = (x1, x2, x3, x4, x5); the spool position x6 is first order in the

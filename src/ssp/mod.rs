@@ -267,7 +267,7 @@ pub fn describe(
         system: System {
             name: SYSTEM_NAME.into(),
             description: Some(
-                "Hydraulic active quarter-car suspension: plant, fuzzy sliding-mode controller and running measures (model-spec.md); the road elevation is the system input"
+                "Hydraulic active quarter-car suspension: plant, fuzzy sliding-mode controller and running measures (docs/model.md); the road elevation is the system input"
                     .into(),
             ),
             connectors: Some(Connectors {

@@ -1,6 +1,6 @@
 """Independent Python reference of the `FuzzySmcController` FMU (test oracle).
 
-Written from the normative model specification (shared/model-spec.md, sections 2 and 3) and the
+Written from the normative model specification (docs/model.md, sections 2 and 3) and the
 owner's implementation notes, not from the Rust code. Only the variable *names* were taken from
 modelDescription/FuzzySmcController.xml; every default value below is transcribed from the spec.
 

@@ -1,6 +1,6 @@
 """Independent Python reference of the `QuarterCarPlant` FMU.
 
-Written from the normative model specification (shared/model-spec.md, section 2 "Plant" and
+Written from the normative model specification (docs/model.md, section 2 "Plant" and
 section 4 "paper-bump" road), not from the Rust implementation.
 
 States (spec section 1), displacements upward from static equilibrium, gravity left out:

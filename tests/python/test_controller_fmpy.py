@@ -111,7 +111,7 @@ def test_interface_matches_the_plant(ctrl_env, plant_env):
 
 def test_parameter_defaults_match_the_spec(ctrl_env):
     """Start values in the modelDescription against the defaults transcribed independently
-    from model-spec.md into reference_controller.DEFAULTS."""
+    from docs/model.md into reference_controller.DEFAULTS."""
     params = {v.name: v for v in ctrl_env["md"].modelVariables if v.causality == "parameter"}
     assert set(params) == set(rc.DEFAULTS)
     for name, v in params.items():
@@ -665,21 +665,23 @@ def closed_loop(plant_env, ctrl_env, preset=None, stop_time=10.0, h=1e-3):
     plant.initialize({"actuator_enabled": not passive})
     ctrl = None if passive else controller(ctrl_env, {"preset": preset})
     n = int(round(stop_time / h))
-    acc, defl, current, estimate = (np.empty(n) for _ in range(4))
+    acc, defl, current, estimate, force, command, body = (np.empty(n) for _ in range(7))
     vr_state = plant.vr(INPUTS)
-    vr_extra = plant.vr(["body.acceleration", "suspension.deflection"])
+    vr_extra = plant.vr(["body.acceleration", "suspension.deflection", "actuator.force"])
     vr_plant_in = plant.vr(["road.elevation", "valve.current"])
     try:
         for k in range(n):
             t = k * h
             y = plant.fmu.getReal(vr_state)
-            acc[k], defl[k] = plant.fmu.getReal(vr_extra)
-            u, theta_hat = 0.0, float("nan")
+            acc[k], defl[k], force[k] = plant.fmu.getReal(vr_extra)
+            u, theta_hat, command[k] = 0.0, float("nan"), 0.0
             if ctrl is not None:
                 ctrl.fmu.setReal(ctrl.vr(INPUTS), y)
-                u, theta_hat = ctrl.fmu.getReal(ctrl.vr(["valve.current", "adaptation.estimate"]))
+                u, theta_hat, command[k] = ctrl.fmu.getReal(
+                    ctrl.vr(["valve.current", "adaptation.estimate", "pressure.command"]))
                 ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             current[k], estimate[k] = u, theta_hat
+            body[k] = y[0]
             plant.fmu.setReal(vr_plant_in, [float(rp.paper_bump(t)), u])
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
     finally:
@@ -688,20 +690,39 @@ def closed_loop(plant_env, ctrl_env, preset=None, stop_time=10.0, h=1e-3):
             ctrl.close()
     return {"rms_acc": float(np.sqrt(np.mean(acc**2))), "peak_acc": float(np.abs(acc).max()),
             "peak_deflection": float(np.abs(defl).max()), "peak_current": float(np.abs(current).max()),
-            "estimate": estimate}
+            "estimate": estimate, "time": np.arange(n) * h, "body": body, "force": force,
+            "command": command}
 
 
 def test_closed_loop_paper_bump(plant_env, ctrl_env):
     passive = closed_loop(plant_env, ctrl_env, None)
     tuned = closed_loop(plant_env, ctrl_env, TUNED)
     paper = closed_loop(plant_env, ctrl_env, PAPER)
+    comfort = closed_loop(plant_env, ctrl_env, COMFORT)
     r_tuned = tuned["rms_acc"] / passive["rms_acc"]
     r_paper = paper["rms_acc"] / passive["rms_acc"]
-    for label, res in (("passive", passive), ("tuned", tuned), ("paper", paper)):
+    r_comfort = comfort["rms_acc"] / passive["rms_acc"]
+    for label, res in (("passive", passive), ("tuned", tuned), ("paper", paper),
+                       ("comfort", comfort)):
         report(f"closed loop paper-bump {label}: RMS acc {res['rms_acc']:.4f} m/s2, peak acc "
                f"{res['peak_acc']:.3f} m/s2, peak |d| {res['peak_deflection'] * 1e3:.3f} mm, "
                f"peak |u| {res['peak_current']:.3f} mA")
-    report(f"RMS body acceleration ratios: tuned/passive {r_tuned:.3f}, paper/passive {r_paper:.3f}")
+    report(f"RMS body acceleration ratios: tuned/passive {r_tuned:.3f}, paper/passive {r_paper:.3f}, "
+           f"comfort/passive {r_comfort:.3f}")
+    # comfort brings the car to rest: within 1 mm after 5 s, a small force, v_c never clipped
+    late = comfort["time"] > 5.0
+    rms_force_late = float(np.sqrt(np.mean(comfort["force"][late] ** 2)))
+    settled = float(np.abs(comfort["body"][late]).max())
+    clipped = float(np.mean(np.abs(comfort["command"]) >= 0.9 * P_S * (1 - 1e-12)))
+    tuned_clipped = float(np.mean(np.abs(tuned["command"]) >= 0.9 * P_S * (1 - 1e-12)))
+    report(f"comfort: max |x1| over 5..10 s {settled * 1e3:.3f} mm, RMS force over 5..10 s "
+           f"{rms_force_late:.0f} N, v_c at its clip {100 * clipped:.1f} % (tuned "
+           f"{100 * tuned_clipped:.1f} %)")
+    assert r_comfort <= 0.44
+    assert settled < 1e-3
+    assert rms_force_late <= 800.0
+    assert clipped == 0.0
+    assert tuned_clipped > 0.5  # the limit cycle comfort removes
     assert r_tuned < 0.75  # clearly better than passive
     assert r_paper > 1.0  # the spec: the paper's design makes it worse
     assert tuned["peak_deflection"] < X_B and tuned["peak_current"] <= 20.0

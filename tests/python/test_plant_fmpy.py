@@ -5,7 +5,7 @@ tests/python/../../target/fmu/), or where the environment variable QUARTER_CAR_F
 If it is missing the FMU tests are skipped, unless REQUIRE_FMU is set (to anything but "" or
 "0"), in which case a missing FMU is a failure.
 
-The independent reference is reference_plant.py (written from shared/model-spec.md).
+The independent reference is reference_plant.py (written from docs/model.md).
 Run with `python -m pytest -q -s tests/python` to see the measured figures.
 """
 

@@ -1,4 +1,4 @@
-"""QuarterCarPlant with unilateral tyre contact (model-spec.md section 2) against the independent
+"""QuarterCarPlant with unilateral tyre contact (docs/model.md) against the independent
 reference (reference_plant.py, LSODA with the lift-off / touch-down switches located as events),
 on a road that throws the wheel off: a 9 cm drop.
 
