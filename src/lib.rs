@@ -1,8 +1,8 @@
-//! The master side of the active-suspension package: FMI 2.0 import, the co-simulation
-//! algorithm, scenarios and roads, measures and reports, and the packager of our FMUs.
+//! The master side of the active-suspension package: FMI 2.0 import (whose slaves the
+//! `cosim` engine drives), scenarios and roads, measures and reports, and the packager of our
+//! FMUs.
 
 pub mod import;
-pub mod master;
 pub mod measures;
 pub mod package;
 pub mod report;

@@ -1,11 +1,11 @@
 //! `suspension`: the command line of the active-suspension co-simulation.
 
-use active_suspension::master::{Component, External, Master, Probe, Results, Setup};
 use active_suspension::measures::Measures;
 use active_suspension::report::{plot, write_text, Report};
 use active_suspension::scenario::{self, Algorithm, Scenario};
 use active_suspension::system::{plant_constants, run_scenario};
 use clap::{Parser, Subcommand};
+use cosim::{Component, External, Master, Probe, Results, Setup};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -302,7 +302,7 @@ fn run(
     let constants = plant_constants(&scenario)?;
 
     let mut failures = Vec::new();
-    let mut finish = |label: &str, result: Result<Results, active_suspension::master::Failure>| {
+    let mut finish = |label: &str, result: Result<Results, cosim::Failure>| {
         let results = match result {
             Ok(r) => r,
             Err(f) => {
@@ -498,7 +498,7 @@ fn paper_report(out: &Path) -> Result<(), String> {
     let constants = plant_constants(&base)?;
     let failed = |label: &str| {
         let label = label.to_string();
-        move |f: active_suspension::master::Failure| format!("{label} run {f}")
+        move |f: cosim::Failure| format!("{label} run {f}")
     };
     let passive_run = run_scenario(&base, false).map_err(failed("passive"))?;
     let paper_run =
@@ -767,7 +767,7 @@ fn simulate(
     let mut master = Master {
         components: vec![Component {
             name: fmu.model_name().to_string(),
-            slave,
+            simulator: slave,
         }],
         connections: Vec::new(),
         externals,

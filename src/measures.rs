@@ -1,6 +1,6 @@
 //! The performance measures of docs/model.md, from a run's recorded columns.
 
-use crate::master::Results;
+use cosim::Results;
 use rustfft::{num_complex::Complex, FftPlanner};
 use serde::Serialize;
 use std::f64::consts::PI;

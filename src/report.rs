@@ -1,8 +1,8 @@
 //! What a run leaves behind: CSV, the measures as a table and as JSON, and a figure in the
 //! spirit of the paper's Fig. 3.
 
-use crate::master::Results;
 use crate::measures::Measures;
+use cosim::Results;
 use plotters::prelude::*;
 use serde::Serialize;
 use std::path::Path;

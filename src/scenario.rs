@@ -6,17 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algorithm {
-    /// At each communication point the FMUs' inputs are updated in order from the latest
-    /// outputs until nothing changes, then every FMU steps.
-    #[default]
-    GaussSeidel,
-    /// At each communication point every output is read once, then every input set, then
-    /// every FMU steps: a direct feedthrough is seen one step late.
-    Jacobi,
-}
+pub use cosim::Algorithm;
 
 /// A parameter value in a scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

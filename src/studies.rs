@@ -2,11 +2,11 @@
 //! over every bundled scenario, and the limit-cycle experiment (a 10 um road step on a flat
 //! road, which the `tuned` design grows into a force-limit cycle and `comfort` damps out).
 
-use crate::master::Results;
 use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{self, Algorithm, ParameterValue, Scenario};
 use crate::system::{plant_constants, run_scenario};
+use cosim::Results;
 
 /// The controller's `Preset` enumeration values (modelDescription/FuzzySmcController.xml).
 pub const PRESET_TUNED: i64 = 1;

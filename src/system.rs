@@ -2,10 +2,10 @@
 //! parameterised and connected from a scenario, the road on the plant's input.
 
 use crate::import::{Fmu, Slave};
-use crate::master::{Component, Connection, External, Master, Probe, Results, Setup};
 use crate::package::{fmu_path, package_all};
 use crate::road::Road;
 use crate::scenario::{ParameterValue, Scenario, DEFAULT_RECORD};
+use cosim::{Component, Connection, External, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -185,10 +185,10 @@ pub fn instantiate_for_run(fmu: &Fmu, name: &str) -> Result<Slave, String> {
 
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario and runs it, active
 /// (`active`) or passive.
-pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate::master::Failure> {
-    let fail = |message: String| crate::master::Failure {
+pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim::Failure> {
+    let fail = |message: String| cosim::Failure {
         time: 0.0,
-        message,
+        error: Box::new(cosim::EngineError::Preparation(message)),
         results: Results::default(),
     };
     if let Some(ssp) = &scenario.fmus.system {
@@ -259,7 +259,7 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, crate:
         set_parameters(fmu, &mut slave, name, &params).map_err(fail)?;
         components.push(Component {
             name: name.to_string(),
-            slave,
+            simulator: slave,
         });
     }
 

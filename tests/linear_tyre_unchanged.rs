@@ -3,10 +3,10 @@
 //! existed: the fingerprints in tests/fixtures/ were taken from the runs of commit ca676bd.
 //! A later change that alters the numerics on purpose regenerates them and says so.
 
-use active_suspension::master::Results;
 use active_suspension::scenario::{self, Scenario};
 use active_suspension::studies::{with_preset, with_tyre_lift_off, PRESET_TUNED};
 use active_suspension::system::run_scenario;
+use cosim::Results;
 
 fn fnv1a64(bytes: impl Iterator<Item = u8>) -> u64 {
     bytes.fold(0xcbf2_9ce4_8422_2325, |h, b| {

@@ -699,12 +699,24 @@ fn an_fmu_failing_mid_run_through_the_library() {
             Err(f) => f,
         };
         assert_eq!(failure.time, 0.5);
+        // a typed error: the component and the refused call, with the FMU's own message
+        match &*failure.error {
+            cosim::EngineError::Call { component, source } => {
+                assert_eq!(component, "plant");
+                assert!(
+                    source.detail.starts_with("fmi2DoStep returned Discard: "),
+                    "{source}"
+                );
+            }
+            other => panic!("not a refused call: {other:?}"),
+        }
         assert!(
             failure
-                .message
+                .error
+                .to_string()
                 .starts_with("plant: fmi2DoStep returned Discard: "),
             "{}",
-            failure.message
+            failure.error
         );
         assert_eq!(failure.results.rows.len(), 501);
         assert_eq!(failure.results.rows.last().map(|r| r[0]), Some(0.5));
@@ -919,8 +931,9 @@ fn bad_parameters_name_the_key_when_the_run_is_set_up() {
             Err(f) => f,
         };
         assert!(failure.results.rows.is_empty(), "{name}: rows recorded");
-        assert_contains(&failure.message, expected);
-        assert!(!failure.message.contains('\n'), "{}", failure.message);
-        println!("{name}: {}", failure.message);
+        let message = failure.error.to_string();
+        assert_contains(&message, expected);
+        assert!(!message.contains('\n'), "{message}");
+        println!("{name}: {message}");
     }
 }

@@ -3,10 +3,10 @@
 //! bindings against the same parameters set by a scenario, and variants of our SSD that this
 //! master cannot run faithfully, each refused with a message naming what it does not support.
 
-use active_suspension::master::Results;
 use active_suspension::scenario::{ParameterValue, Scenario};
 use active_suspension::ssp::{self, ssd::SystemStructureDescription, LoadedSystem};
 use active_suspension::system::run_scenario;
+use cosim::Results;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
@@ -206,7 +206,7 @@ fn refused(ssp: &Path) -> String {
     match LoadedSystem::load(ssp) {
         Err(e) => e,
         Ok(system) => match system.run(&paper_bump(0.01)) {
-            Err(f) => f.message,
+            Err(f) => f.error.to_string(),
             Ok(_) => panic!("{} ran", ssp.display()),
         },
     }

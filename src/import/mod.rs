@@ -6,6 +6,7 @@
 //! checked here (statuses, NaN outputs, missing symbols) and becomes an [`ImportError`].
 
 mod binding;
+mod simulator;
 mod slave;
 
 pub use binding::Functions;
@@ -30,7 +31,7 @@ pub enum ImportError {
     },
     #[error("{model}: no variable named '{name}'")]
     UnknownVariable { model: String, name: String },
-    #[error("{instance}: {function} returned {status:?}{}", messages_suffix(.messages))]
+    #[error("{instance}: {}", call_detail(function, *status, messages))]
     Call {
         instance: String,
         function: &'static str,
@@ -41,11 +42,12 @@ pub enum ImportError {
     Misbehaved { instance: String, message: String },
 }
 
-fn messages_suffix(messages: &[String]) -> String {
+/// `fmi2DoStep returned Discard: <the FMU's messages>`: a refused call, without the instance.
+fn call_detail(function: &str, status: Status, messages: &[String]) -> String {
     if messages.is_empty() {
-        String::new()
+        format!("{function} returned {status:?}")
     } else {
-        format!(": {}", messages.join(" | "))
+        format!("{function} returned {status:?}: {}", messages.join(" | "))
     }
 }
 

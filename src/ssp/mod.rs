@@ -11,11 +11,11 @@
 pub mod ssd;
 
 use crate::import::Fmu;
-use crate::master::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
 use crate::scenario::{ParameterValue, Scenario};
 use crate::system::{
     feeds_through, instantiate_for_run, same_name_links, set_parameters, ROAD_INPUT,
 };
+use cosim::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
 use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
@@ -492,7 +492,7 @@ impl LoadedSystem {
     pub fn run(&self, scenario: &Scenario) -> Result<Results, Failure> {
         let fail = |message: String| Failure {
             time: 0.0,
-            message,
+            error: Box::new(cosim::EngineError::Preparation(message)),
             results: Results::default(),
         };
         let system = &self.description.system;
@@ -517,7 +517,7 @@ impl LoadedSystem {
             set_parameters(fmu, &mut slave, name, &values).map_err(fail)?;
             components.push(Component {
                 name: name.clone(),
-                slave,
+                simulator: slave,
             });
         }
 

@@ -1,16 +1,25 @@
-//! The co-simulation algorithm: fixed communication step, Gauss-Seidel or Jacobi ordering,
-//! initialisation to a fixed point, exact landing on the stop time, clean stop on failure.
-//!
-//! It knows nothing of suspensions: components are any FMI 2.0 CS slaves, connections join
-//! Real outputs to Real inputs, and external signals (the road) drive inputs as functions of
-//! time.
+//! The master: fixed communication step, Gauss-Seidel or Jacobi ordering, initialisation to a
+//! fixed point, exact landing on the stop time, clean stop on failure with the results so far.
 
-use crate::import::{ImportError, Slave};
-use crate::scenario::Algorithm;
+use crate::simulator::{CallError, Simulator};
+use serde::{Deserialize, Serialize};
 
-pub struct Component {
+/// How inputs are updated at a communication point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Inputs updated receiver by receiver from the latest outputs, in an order where a
+    /// component whose outputs feed through gets its inputs first, repeated until no input
+    /// changes; then every component steps from t_k.
+    #[default]
+    GaussSeidel,
+    /// Every connected output read first, then every input set; then every component steps.
+    Jacobi,
+}
+
+pub struct Component<S> {
     pub name: String,
-    pub slave: Slave,
+    pub simulator: S,
 }
 
 /// A Real output of one component feeding a Real input of another.
@@ -18,8 +27,8 @@ pub struct Component {
 pub struct Connection {
     pub from: (usize, u32),
     pub to: (usize, u32),
-    /// Whether the output depends directly on its component's inputs (ModelStructure); such a
-    /// source's inputs are updated before it is read.
+    /// Whether the output depends directly on its component's inputs; such a source's inputs
+    /// are updated before it is read.
     pub feedthrough: bool,
     /// `component:variable -> component:variable`, for messages
     pub label: String,
@@ -54,7 +63,7 @@ pub struct Results {
     /// `time`, the externals' names, then the probes' names.
     pub columns: Vec<String>,
     pub rows: Vec<Vec<f64>>,
-    /// What the FMUs logged, as `t = ... component [status/category]: message`.
+    /// What the simulators logged, as `t = ... component [status/category]: message`.
     pub log: Vec<String>,
 }
 
@@ -76,68 +85,92 @@ impl Results {
     }
 }
 
+/// Why a run could not go on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    #[error("{component}: {source}")]
+    Call {
+        component: String,
+        source: CallError,
+    },
+    #[error("{component}: fmi2GetReal returned {value} for value reference {value_reference}")]
+    NonFinite {
+        component: String,
+        value_reference: u32,
+        value: f64,
+    },
+    #[error(
+        "the connected inputs did not reach a fixed point in {passes} passes (an algebraic loop?)"
+    )]
+    AlgebraicLoop { passes: usize },
+    #[error("a run needs step > 0 and stop > start (step {step}, start {start}, stop {stop})")]
+    InvalidSetup { start: f64, stop: f64, step: f64 },
+    /// Raised by the caller while preparing a run (loading, instantiating, setting parameters).
+    #[error("{0}")]
+    Preparation(String),
+}
+
 /// Why a run stopped early; `results` hold everything up to that point.
 #[derive(Debug)]
 pub struct Failure {
     pub time: f64,
-    pub message: String,
+    /// Boxed: a failure ends a run, and this keeps the `Result`s that carry one small.
+    pub error: Box<EngineError>,
     pub results: Results,
 }
 
 impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "stopped at t = {} s: {}", self.time, self.message)
+        write!(f, "stopped at t = {} s: {}", self.time, self.error)
     }
 }
 
-/// Most passes the initial fixed point may take before the loop counts as algebraic.
-const MAX_PROPAGATION_PASSES: usize = 50;
+impl std::error::Error for Failure {}
 
-pub struct Master<'a> {
-    pub components: Vec<Component>,
+/// Most passes a fixed point may take before the loop counts as algebraic.
+pub const MAX_PROPAGATION_PASSES: usize = 50;
+
+pub struct Master<'a, S> {
+    pub components: Vec<Component<S>>,
     pub connections: Vec<Connection>,
     pub externals: Vec<External<'a>>,
     pub probes: Vec<Probe>,
 }
 
-fn call_error(component: &str, e: ImportError) -> String {
-    let message = e.to_string();
-    // The importer's errors start with the instance's name, usually the component's: say it once.
-    if message.starts_with(&format!("{component}: ")) {
-        message
-    } else {
-        format!("{component}: {message}")
-    }
+fn call<T>(
+    component: &Component<impl Simulator>,
+    r: Result<T, CallError>,
+) -> Result<T, EngineError> {
+    r.map_err(|source| EngineError::Call {
+        component: component.name.clone(),
+        source,
+    })
 }
 
-impl<'a> Master<'a> {
-    /// One fmi2GetReal per call, every value checked finite.
-    fn get_many(&mut self, c: usize, vrs: &[u32]) -> Result<Vec<f64>, String> {
+impl<'a, S: Simulator> Master<'a, S> {
+    /// One get_real per call, every value checked finite.
+    fn get_many(&mut self, c: usize, vrs: &[u32]) -> Result<Vec<f64>, EngineError> {
         let mut values = vec![0.0; vrs.len()];
         let component = &mut self.components[c];
-        component
-            .slave
-            .get_real(vrs, &mut values)
-            .map_err(|e| call_error(&component.name, e))?;
+        let got = component.simulator.get_real(vrs, &mut values);
+        call(component, got)?;
         if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "{}: fmi2GetReal returned {} for value reference {}",
-                component.name, values[i], vrs[i]
-            ));
+            return Err(EngineError::NonFinite {
+                component: component.name.clone(),
+                value_reference: vrs[i],
+                value: values[i],
+            });
         }
         Ok(values)
     }
 
-    fn set_many(&mut self, c: usize, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+    fn set_many(&mut self, c: usize, vrs: &[u32], values: &[f64]) -> Result<(), EngineError> {
         let component = &mut self.components[c];
-        component
-            .slave
-            .set_real(vrs, values)
-            .map_err(|e| call_error(&component.name, e))?;
-        Ok(())
+        let set = component.simulator.set_real(vrs, values);
+        call(component, set)
     }
 
-    fn set_externals(&mut self, t: f64) -> Result<(), String> {
+    fn set_externals(&mut self, t: f64) -> Result<(), EngineError> {
         for i in 0..self.externals.len() {
             let value = (self.externals[i].signal)(t);
             let (c, vr) = self.externals[i].to;
@@ -149,7 +182,7 @@ impl<'a> Master<'a> {
     /// Receivers in an order where a component whose outputs feed through from its inputs
     /// gets its inputs before the components it feeds (a topological order; what remains
     /// of a cycle keeps the components' order). Each entry: receiver and its connections.
-    fn schedule(&self) -> Vec<(usize, Vec<usize>)> {
+    pub fn schedule(&self) -> Vec<(usize, Vec<usize>)> {
         let n = self.components.len();
         let mut before = vec![Vec::new(); n];
         for c in &self.connections {
@@ -180,7 +213,7 @@ impl<'a> Master<'a> {
     }
 
     /// The current values of the given connections' sources, one call per source component.
-    fn read_sources(&mut self, connections: &[usize]) -> Result<Vec<f64>, String> {
+    fn read_sources(&mut self, connections: &[usize]) -> Result<Vec<f64>, EngineError> {
         let mut values = vec![0.0; connections.len()];
         for source in 0..self.components.len() {
             let picked: Vec<usize> = (0..connections.len())
@@ -207,7 +240,7 @@ impl<'a> Master<'a> {
         connections: &[usize],
         values: &[f64],
         last: &mut [Option<f64>],
-    ) -> Result<bool, String> {
+    ) -> Result<bool, EngineError> {
         let mut vrs = Vec::new();
         let mut changed = Vec::new();
         for (&i, &value) in connections.iter().zip(values) {
@@ -229,7 +262,7 @@ impl<'a> Master<'a> {
         &mut self,
         schedule: &[(usize, Vec<usize>)],
         last: &mut [Option<f64>],
-    ) -> Result<usize, String> {
+    ) -> Result<usize, EngineError> {
         for pass in 1..=MAX_PROPAGATION_PASSES {
             let mut changed = false;
             for (receiver, incoming) in schedule {
@@ -240,9 +273,9 @@ impl<'a> Master<'a> {
                 return Ok(pass);
             }
         }
-        Err(format!(
-            "the connected inputs did not reach a fixed point in {MAX_PROPAGATION_PASSES} passes (an algebraic loop?)"
-        ))
+        Err(EngineError::AlgebraicLoop {
+            passes: MAX_PROPAGATION_PASSES,
+        })
     }
 
     /// Jacobi: every connected output read first, then every input set.
@@ -250,7 +283,7 @@ impl<'a> Master<'a> {
         &mut self,
         schedule: &[(usize, Vec<usize>)],
         last: &mut [Option<f64>],
-    ) -> Result<(), String> {
+    ) -> Result<(), EngineError> {
         let all: Vec<usize> = (0..self.connections.len()).collect();
         let values = self.read_sources(&all)?;
         for (receiver, incoming) in schedule {
@@ -260,19 +293,19 @@ impl<'a> Master<'a> {
         Ok(())
     }
 
-    /// Moves what the FMUs logged into the results (the FMUs' buffers stay small).
+    /// Moves what the simulators logged into the results (their buffers stay small).
     fn collect_log(&mut self, t: f64, results: &mut Results) {
-        for c in &self.components {
-            for r in c.slave.take_log() {
+        for c in &mut self.components {
+            for r in c.simulator.take_log() {
                 results.log.push(format!(
-                    "t = {t} s {} [{:?}/{}]: {}",
+                    "t = {t} s {} [{}/{}]: {}",
                     c.name, r.status, r.category, r.message
                 ));
             }
         }
     }
 
-    fn record(&mut self, t: f64, results: &mut Results) -> Result<(), String> {
+    fn record(&mut self, t: f64, results: &mut Results) -> Result<(), EngineError> {
         let mut row = Vec::with_capacity(1 + self.externals.len() + self.probes.len());
         row.push(t);
         for e in &self.externals {
@@ -299,7 +332,7 @@ impl<'a> Master<'a> {
         Ok(())
     }
 
-    /// Runs from `setup.start` to `setup.stop`. The FMUs must be instantiated with their
+    /// Runs from `setup.start` to `setup.stop`. The simulators must be instantiated with their
     /// parameters set; this sets up the experiment, initialises, steps and terminates.
     pub fn run(&mut self, setup: &Setup) -> Result<Results, Failure> {
         let mut results = Results {
@@ -315,9 +348,9 @@ impl<'a> Master<'a> {
         self.collect_log(time, &mut results);
         match outcome {
             Ok(()) => Ok(results),
-            Err(message) => Err(Failure {
+            Err(error) => Err(Failure {
                 time,
-                message,
+                error: Box::new(error),
                 results,
             }),
         }
@@ -328,23 +361,19 @@ impl<'a> Master<'a> {
         setup: &Setup,
         results: &mut Results,
         time: &mut f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), EngineError> {
         let Setup {
             start, stop, step, ..
         } = *setup;
         if !(step > 0.0 && stop > start) {
-            return Err(format!(
-                "a run needs step > 0 and stop > start (step {step}, start {start}, stop {stop})"
-            ));
+            return Err(EngineError::InvalidSetup { start, stop, step });
         }
         self.collect_log(start, results);
         for c in &mut self.components {
-            c.slave
-                .setup_experiment(None, start, Some(stop))
-                .map_err(|e| call_error(&c.name, e))?;
-            c.slave
-                .enter_initialization_mode()
-                .map_err(|e| call_error(&c.name, e))?;
+            let r = c.simulator.setup_experiment(start, Some(stop));
+            call(c, r)?;
+            let r = c.simulator.enter_initialization_mode();
+            call(c, r)?;
         }
         let schedule = self.schedule();
         let mut last = vec![None; self.connections.len()];
@@ -352,9 +381,8 @@ impl<'a> Master<'a> {
         // Initialisation always iterates: that is where algebraic dependencies settle.
         self.propagate_to_fixed_point(&schedule, &mut last)?;
         for c in &mut self.components {
-            c.slave
-                .exit_initialization_mode()
-                .map_err(|e| call_error(&c.name, e))?;
+            let r = c.simulator.exit_initialization_mode();
+            call(c, r)?;
         }
 
         // t_k = start + k h, computed from k so that no rounding accumulates; the last step
@@ -380,13 +408,15 @@ impl<'a> Master<'a> {
             let next = if next > stop - tolerance { stop } else { next };
             let h = next - t;
             for c in &mut self.components {
-                c.slave.do_step(t, h).map_err(|e| call_error(&c.name, e))?;
+                let r = c.simulator.do_step(t, h);
+                call(c, r)?;
             }
             self.collect_log(next, results);
             k += 1;
         }
         for c in &mut self.components {
-            c.slave.terminate().map_err(|e| call_error(&c.name, e))?;
+            let r = c.simulator.terminate();
+            call(c, r)?;
         }
         Ok(())
     }

@@ -1,0 +1,399 @@
+//! The engine against an in-memory simulator whose answers are computed by hand.
+
+use crate::*;
+use std::cell::RefCell;
+use std::rc::Rc;
+
+type Journal = Rc<RefCell<Vec<String>>>;
+
+/// Input value reference 0; outputs 100 (the state, no feedthrough) and 101 (`output(u0,
+/// state)`, feedthrough). `do_step` integrates d state/dt = u0 exactly over the step.
+struct Mock {
+    name: &'static str,
+    input: f64,
+    state: f64,
+    output: fn(f64, f64) -> f64,
+    journal: Journal,
+    fail_from: Option<f64>,
+    log: Vec<LogLine>,
+}
+
+const U: u32 = 0;
+const STATE: u32 = 100;
+const FEEDTHROUGH: u32 = 101;
+
+impl Mock {
+    fn new(name: &'static str, output: fn(f64, f64) -> f64, journal: &Journal) -> Self {
+        Mock {
+            name,
+            input: 0.0,
+            state: 0.0,
+            output,
+            journal: journal.clone(),
+            fail_from: None,
+            log: Vec::new(),
+        }
+    }
+
+    fn note(&self, what: String) {
+        self.journal
+            .borrow_mut()
+            .push(format!("{} {what}", self.name));
+    }
+}
+
+impl Simulator for Mock {
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
+        self.note(format!("setup {start} {stop:?}"));
+        Ok(())
+    }
+    fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
+        self.note("enter".into());
+        Ok(())
+    }
+    fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
+        self.note("exit".into());
+        Ok(())
+    }
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), CallError> {
+        for (vr, v) in vrs.iter().zip(values.iter_mut()) {
+            *v = match *vr {
+                STATE => self.state,
+                FEEDTHROUGH => (self.output)(self.input, self.state),
+                U => self.input,
+                other => return Err(CallError::new(format!("no value reference {other}"))),
+            };
+        }
+        self.note(format!("get {vrs:?}"));
+        Ok(())
+    }
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
+        for (vr, v) in vrs.iter().zip(values) {
+            if *vr != U {
+                return Err(CallError::new(format!("{vr} is not an input")));
+            }
+            self.input = *v;
+        }
+        self.note(format!("set {values:?}"));
+        Ok(())
+    }
+    fn do_step(&mut self, time: f64, step: f64) -> Result<(), CallError> {
+        self.note(format!("step {time} {step}"));
+        if self.fail_from.is_some_and(|t| time >= t) {
+            return Err(CallError::new(format!("cannot step at {time}")));
+        }
+        self.state += self.input * step;
+        self.log.push(LogLine {
+            status: "Ok".into(),
+            category: "logEvents".into(),
+            message: format!("stepped to {}", time + step),
+        });
+        Ok(())
+    }
+    fn terminate(&mut self) -> Result<(), CallError> {
+        self.note("terminate".into());
+        Ok(())
+    }
+    fn take_log(&mut self) -> Vec<LogLine> {
+        std::mem::take(&mut self.log)
+    }
+}
+
+fn link(from: (usize, u32), to: (usize, u32), feedthrough: bool) -> Connection {
+    Connection {
+        from,
+        to,
+        feedthrough,
+        label: format!("{from:?} -> {to:?}"),
+    }
+}
+
+fn probe(component: usize, value_reference: u32, name: &str) -> Probe {
+    Probe {
+        component,
+        value_reference,
+        name: name.into(),
+    }
+}
+
+fn setup(stop: f64, step: f64, algorithm: Algorithm) -> Setup {
+    Setup {
+        start: 0.0,
+        stop,
+        step,
+        algorithm,
+    }
+}
+
+fn master<'a>(components: Vec<Mock>, connections: Vec<Connection>) -> Master<'a, Mock> {
+    Master {
+        components: components
+            .into_iter()
+            .map(|m| Component {
+                name: m.name.to_string(),
+                simulator: m,
+            })
+            .collect(),
+        connections,
+        externals: Vec::new(),
+        probes: Vec::new(),
+    }
+}
+
+fn position(journal: &Journal, entry: &str) -> usize {
+    journal
+        .borrow()
+        .iter()
+        .position(|e| e == entry)
+        .unwrap_or_else(|| panic!("no '{entry}' in {:?}", journal.borrow()))
+}
+
+#[test]
+fn a_feedthrough_source_gets_its_inputs_before_it_is_read() {
+    // z.state -> y.u; y's feedthrough output y.101 = 2 u -> x.u. Listed as x, y, z: the
+    // schedule must update y before x, whatever the listing order.
+    let j = Journal::default();
+    let double = |u: f64, _| 2.0 * u;
+    let mut z = Mock::new("z", |_, s| s, &j);
+    z.state = 1.5;
+    let mut m = master(
+        vec![Mock::new("x", |u, _| u, &j), Mock::new("y", double, &j), z],
+        vec![
+            link((1, FEEDTHROUGH), (0, U), true),
+            link((2, STATE), (1, U), false),
+        ],
+    );
+    let receivers: Vec<usize> = m.schedule().into_iter().map(|(r, _)| r).collect();
+    assert_eq!(receivers, vec![1, 0]);
+    m.probes = vec![probe(0, U, "x.u"), probe(1, U, "y.u")];
+    let results = m
+        .run(&setup(0.1, 0.1, Algorithm::GaussSeidel))
+        .expect("runs");
+    // at t = 0: y.u = z.state = 1.5 and x.u = 2 * 1.5, in one pass
+    assert_eq!(results.rows[0], vec![0.0, 3.0, 1.5]);
+    assert!(position(&j, "y set [1.5]") < position(&j, "x set [3.0]"));
+}
+
+#[test]
+fn initialisation_iterates_to_the_fixed_point_of_a_loop() {
+    // a.u <- b.101 = b.u, b.u <- a.101 = min(a.u + 0.25, 1): from 0 the loop settles at 1 after
+    // a few passes, all within initialisation mode.
+    let j = Journal::default();
+    let mut m = master(
+        vec![
+            Mock::new("a", |u, _| (u + 0.25).min(1.0), &j),
+            Mock::new("b", |u, _| u, &j),
+        ],
+        vec![
+            link((0, FEEDTHROUGH), (1, U), true),
+            link((1, FEEDTHROUGH), (0, U), true),
+        ],
+    );
+    m.probes = vec![probe(0, U, "a.u"), probe(1, U, "b.u")];
+    let results = m
+        .run(&setup(0.2, 0.1, Algorithm::GaussSeidel))
+        .expect("a settling loop runs");
+    assert_eq!(results.rows[0], vec![0.0, 1.0, 1.0]);
+    let sets_before_exit = j.borrow()[..position(&j, "a exit")]
+        .iter()
+        .filter(|e| e.starts_with("b set ["))
+        .count();
+    // b.u takes 0.25, 0.5, 0.75, 1.0
+    assert_eq!(sets_before_exit, 4, "{:?}", j.borrow());
+}
+
+#[test]
+fn a_loop_without_a_fixed_point_is_reported_as_algebraic() {
+    let j = Journal::default();
+    let mut m = master(
+        vec![
+            Mock::new("a", |u, _| u + 1.0, &j),
+            Mock::new("b", |u, _| u, &j),
+        ],
+        vec![
+            link((0, FEEDTHROUGH), (1, U), true),
+            link((1, FEEDTHROUGH), (0, U), true),
+        ],
+    );
+    let failure = m
+        .run(&setup(1.0, 0.1, Algorithm::GaussSeidel))
+        .expect_err("diverges");
+    assert_eq!(
+        *failure.error,
+        EngineError::AlgebraicLoop {
+            passes: MAX_PROPAGATION_PASSES
+        }
+    );
+    assert_eq!(failure.time, 0.0);
+    assert!(failure.results.rows.is_empty());
+    assert!(failure.to_string().contains("algebraic loop"), "{failure}");
+}
+
+#[test]
+fn the_last_step_lands_exactly_on_the_stop_time() {
+    let j = Journal::default();
+    let mut m = master(vec![Mock::new("a", |_, s| s, &j)], Vec::new());
+    let results = m
+        .run(&setup(1.0, 0.3, Algorithm::GaussSeidel))
+        .expect("runs");
+    let times: Vec<f64> = results.rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
+    let steps: Vec<String> = j
+        .borrow()
+        .iter()
+        .filter(|e| e.starts_with("a step"))
+        .cloned()
+        .collect();
+    // every t_k from k, not from adding steps; the last step is what is left to 1.0
+    assert_eq!(steps.len(), 4);
+    assert_eq!(
+        steps[3],
+        format!("a step {} {}", 0.8999999999999999, 1.0 - 0.8999999999999999)
+    );
+    assert_eq!(j.borrow().last().map(String::as_str), Some("a terminate"));
+
+    // 0.1 s steps over 1 s: 11 points, t_k = k 0.1 exactly as computed from k
+    let mut m = master(vec![Mock::new("a", |_, s| s, &j)], Vec::new());
+    let results = m.run(&setup(1.0, 0.1, Algorithm::Jacobi)).expect("runs");
+    assert_eq!(results.rows.len(), 11);
+    for (k, row) in results.rows.iter().enumerate().take(10) {
+        assert_eq!(row[0], k as f64 * 0.1);
+    }
+    assert_eq!(results.rows[10][0], 1.0);
+}
+
+#[test]
+fn a_failed_step_stops_the_run_and_keeps_what_was_recorded() {
+    let j = Journal::default();
+    let mut a = Mock::new("a", |_, s| s, &j);
+    a.fail_from = Some(0.5);
+    let mut m = master(vec![a], Vec::new());
+    m.probes = vec![probe(0, STATE, "a.state")];
+    m.externals = vec![External {
+        to: (0, U),
+        signal: Box::new(|_| 2.0),
+        name: "drive".into(),
+    }];
+    let failure = m
+        .run(&setup(1.0, 0.1, Algorithm::GaussSeidel))
+        .expect_err("fails at 0.5");
+    assert_eq!(failure.time, 0.5);
+    assert_eq!(
+        *failure.error,
+        EngineError::Call {
+            component: "a".into(),
+            source: CallError::new("cannot step at 0.5"),
+        }
+    );
+    assert_eq!(
+        failure.to_string(),
+        "stopped at t = 0.5 s: a: cannot step at 0.5"
+    );
+    // points 0 .. 0.5 were recorded, the state integrating the drive of 2
+    assert_eq!(failure.results.rows.len(), 6);
+    let last = &failure.results.rows[5];
+    assert_eq!(last[0], 0.5);
+    assert!((last[2] - 1.0).abs() < 1e-12, "{last:?}");
+    // the log of the steps that succeeded is kept
+    assert_eq!(failure.results.log.len(), 5);
+    assert!(!j.borrow().iter().any(|e| e == "a terminate"));
+}
+
+#[test]
+fn every_column_is_recorded_as_it_was_at_its_time_point() {
+    let j = Journal::default();
+    let mut m = master(
+        vec![
+            Mock::new("a", |u, s| u + s, &j),
+            Mock::new("b", |u, _| u, &j),
+        ],
+        vec![link((0, STATE), (1, U), false)],
+    );
+    m.externals = vec![External {
+        to: (0, U),
+        signal: Box::new(|t| 10.0 * t),
+        name: "ramp".into(),
+    }];
+    m.probes = vec![
+        probe(1, U, "b.u"),
+        probe(0, STATE, "a.state"),
+        probe(0, FEEDTHROUGH, "a.out"),
+    ];
+    let results = m
+        .run(&setup(0.3, 0.1, Algorithm::GaussSeidel))
+        .expect("runs");
+    assert_eq!(
+        results.columns,
+        vec!["time", "ramp", "b.u", "a.state", "a.out"]
+    );
+    // a.state(t_k) = sum of 10 t_i 0.1 over i < k: 0, 0, 0.1, 0.3
+    let expected_state = [0.0, 0.0, 0.1, 0.30000000000000004];
+    for (k, row) in results.rows.iter().enumerate() {
+        // t_k = k h, and the last point is the stop time itself
+        let t = if k == 3 { 0.3 } else { k as f64 * 0.1 };
+        assert_eq!(row[0], t);
+        assert_eq!(row[1], 10.0 * t, "the external as set at t_k");
+        assert!((row[3] - expected_state[k]).abs() < 1e-15, "{row:?}");
+        assert_eq!(row[2], row[3], "b.u is a.state at t_k");
+        assert_eq!(
+            row[4],
+            row[1] + row[3],
+            "a.out from its input and state at t_k"
+        );
+    }
+    // what the simulators logged, with the time and the component
+    assert_eq!(results.log[0], "t = 0.1 s a [Ok/logEvents]: stepped to 0.1");
+}
+
+#[test]
+fn jacobi_reads_every_output_before_setting_any_input() {
+    // c integrates a constant 1 (c.state = t); c.state -> a.u; a.101 = u + 1 -> b.u.
+    // Gauss-Seidel updates a before reading it for b: b.u(t_k) = t_k + 1. Jacobi reads a's
+    // output before a gets its new input: b.u(t_k) = t_(k-1) + 1.
+    let run = |algorithm| {
+        let j = Journal::default();
+        let mut m = master(
+            vec![
+                Mock::new("a", |u, _| u + 1.0, &j),
+                Mock::new("b", |u, _| u, &j),
+                Mock::new("c", |_, s| s, &j),
+            ],
+            vec![
+                link((2, STATE), (0, U), false),
+                link((0, FEEDTHROUGH), (1, U), true),
+            ],
+        );
+        m.externals = vec![External {
+            to: (2, U),
+            signal: Box::new(|_| 1.0),
+            name: "one".into(),
+        }];
+        m.probes = vec![probe(1, U, "b.u")];
+        m.run(&setup(0.2, 0.1, algorithm)).expect("runs")
+    };
+    let b = |r: &Results| r.column("b.u").expect("recorded");
+    assert_eq!(b(&run(Algorithm::GaussSeidel)), vec![1.0, 1.1, 1.2]);
+    assert_eq!(b(&run(Algorithm::Jacobi)), vec![1.0, 1.0, 1.1]);
+}
+
+#[test]
+fn non_finite_outputs_and_bad_setups_are_refused() {
+    let j = Journal::default();
+    let mut m = master(vec![Mock::new("a", |_, _| f64::NAN, &j)], Vec::new());
+    m.probes = vec![probe(0, FEEDTHROUGH, "a.out")];
+    let failure = m
+        .run(&setup(1.0, 0.5, Algorithm::GaussSeidel))
+        .expect_err("NaN");
+    assert!(matches!(
+        *failure.error,
+        EngineError::NonFinite {
+            value_reference: FEEDTHROUGH,
+            ..
+        }
+    ));
+    let mut m = master(vec![Mock::new("a", |_, s| s, &j)], Vec::new());
+    let failure = m
+        .run(&setup(1.0, 0.0, Algorithm::GaussSeidel))
+        .expect_err("no step");
+    assert!(matches!(*failure.error, EngineError::InvalidSetup { .. }));
+}

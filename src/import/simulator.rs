@@ -1,0 +1,70 @@
+//! The imported FMI 2.0 slave as the engine's [`cosim::Simulator`].
+
+use super::{ImportError, Slave};
+use cosim::{CallError, LogLine, Simulator};
+
+/// What the engine reports is prefixed with the component's name, which is the instance's
+/// name in every run the application assembles: the instance's own prefix is left out.
+fn detail(e: ImportError) -> CallError {
+    match e {
+        ImportError::Call {
+            function,
+            status,
+            messages,
+            ..
+        } => CallError::new(super::call_detail(function, status, &messages)),
+        ImportError::Misbehaved { message, .. } => CallError::new(message),
+        other => CallError::new(other.to_string()),
+    }
+}
+
+impl Simulator for Slave {
+    fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Result<(), CallError> {
+        Slave::setup_experiment(self, None, start, stop)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<(), CallError> {
+        Slave::enter_initialization_mode(self)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), CallError> {
+        Slave::exit_initialization_mode(self)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn get_real(&mut self, value_references: &[u32], values: &mut [f64]) -> Result<(), CallError> {
+        Slave::get_real(self, value_references, values)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn set_real(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), CallError> {
+        Slave::set_real(self, value_references, values)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn do_step(&mut self, time: f64, step: f64) -> Result<(), CallError> {
+        Slave::do_step(self, time, step).map(drop).map_err(detail)
+    }
+
+    fn terminate(&mut self) -> Result<(), CallError> {
+        Slave::terminate(self).map(drop).map_err(detail)
+    }
+
+    fn take_log(&mut self) -> Vec<LogLine> {
+        Slave::take_log(self)
+            .into_iter()
+            .map(|r| LogLine {
+                status: format!("{:?}", r.status),
+                category: r.category,
+                message: r.message,
+            })
+            .collect()
+    }
+}
