@@ -93,8 +93,8 @@ fn best(runs: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
 }
 
 fn main() {
-    let path = active_suspension::scenario::find("paper-bump").expect("scenario");
-    let mut scenario = Scenario::load(&path).expect("scenario loads");
+    let mut scenario =
+        active_suspension::scenario::load_named("paper-bump").expect("scenario loads");
     scenario.record = vec!["plant:body.acceleration".into()];
     let (stop, h) = (scenario.duration, scenario.step);
     let steps = (stop / h).round();

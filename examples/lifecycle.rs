@@ -3,8 +3,8 @@
 //! (scripts/test runs it). Every path that allocates in the FMUs is taken: instances, steps,
 //! refused calls with their messages, FMU states in memory and serialized, reset, free.
 
-use active_suspension::import::Fmu;
 use active_suspension::package::fmu_path;
+use fmi2_import::Fmu;
 
 fn main() -> Result<(), String> {
     let rounds: usize = std::env::args()
@@ -17,7 +17,8 @@ fn main() -> Result<(), String> {
         "FuzzySmcController",
         "SuspensionMeasures",
     ] {
-        let fmu = Fmu::load(&fmu_path(id)).map_err(|e| e.to_string())?;
+        let fmu =
+            Fmu::load(&fmu_path(id).expect("our FMUs are written")).map_err(|e| e.to_string())?;
         let outputs: Vec<u32> = fmu
             .description
             .variables()

@@ -2,7 +2,6 @@
 //! `cosim` engine drives), scenarios and roads, measures and reports, and the packager of our
 //! FMUs.
 
-pub mod import;
 pub mod measures;
 pub mod package;
 pub mod report;

@@ -2,7 +2,7 @@
 
 use active_suspension::measures::Measures;
 use active_suspension::report::{plot, write_text, Report};
-use active_suspension::scenario::{self, Algorithm, Scenario};
+use active_suspension::scenario::{self, Algorithm};
 use active_suspension::system::{plant_constants, run_scenario};
 use clap::{Parser, Subcommand};
 use cosim::{Component, External, Master, Probe, Results, Setup};
@@ -116,8 +116,11 @@ enum Command {
     },
     /// List the scenarios in scenarios/
     List,
-    /// Build the FMU libraries (release) and write target/fmu/<model>.fmu
-    Package,
+    /// Write the FMUs this binary carries, and the SSP of the coupled system, into a folder
+    Package {
+        #[arg(long, default_value = "target/fmu")]
+        out: PathBuf,
+    },
     /// Simulate one FMI 2.0 CS FMU alone, inputs from a CSV file (a `time` column and
     /// columns named like the FMU's inputs, interpolated linearly); writes every output
     Simulate {
@@ -184,7 +187,7 @@ fn main() -> ExitCode {
             out,
         } => limit_cycle(height, duration, &out),
         Command::List => list(),
-        Command::Package => active_suspension::package::package_all().map(|paths| {
+        Command::Package { out } => active_suspension::package::write_fmus(&out).map(|paths| {
             for p in paths {
                 println!("{}", p.display());
             }
@@ -244,10 +247,10 @@ fn limit_cycle(height: f64, duration: f64, out: &Path) -> Result<(), String> {
 }
 
 fn list() -> Result<(), String> {
-    for path in scenario::list()? {
-        match Scenario::load(&path) {
+    for name in scenario::list() {
+        match scenario::load_named(name) {
             Ok(s) => println!("{:<24} {}", s.name, s.description),
-            Err(e) => println!("{:<24} (invalid: {e})", path.display()),
+            Err(e) => println!("{name:<24} (invalid: {e})"),
         }
     }
     Ok(())
@@ -262,13 +265,9 @@ fn run(
     with_plot: bool,
 ) -> Result<(), String> {
     let is_system = Path::new(name).extension().is_some_and(|e| e == "ssp");
-    let path = if is_system {
-        PathBuf::from(name)
-    } else {
-        scenario::find(name)?
-    };
+    let path = PathBuf::from(name);
     let mut scenario = if is_system {
-        let mut s = Scenario::load(&scenario::find(ssp_scenario)?)?;
+        let mut s = scenario::load_named(ssp_scenario)?;
         s.name = path
             .file_stem()
             .map(|n| n.to_string_lossy().into_owned())
@@ -281,7 +280,7 @@ fn run(
         s.record.clear();
         s
     } else {
-        Scenario::load(&path)?
+        scenario::load_named(name)?
     };
     if let Some(step) = step {
         scenario.step = step;
@@ -406,8 +405,7 @@ fn sweep(
     out: &Path,
 ) -> Result<(), String> {
     use active_suspension::sweep;
-    let path = scenario::find(name)?;
-    let mut base = Scenario::load(&path)?;
+    let mut base = scenario::load_named(name)?;
     if let Some(d) = duration {
         base.duration = d;
     }
@@ -493,8 +491,7 @@ fn paper_report(out: &Path) -> Result<(), String> {
         plot_series, Series, ACTIVE_COLOUR, PASSIVE_COLOUR, SECOND_COLOUR, THIRD_COLOUR,
     };
     use active_suspension::studies::{with_preset, PRESET_COMFORT, PRESET_PAPER, PRESET_TUNED};
-    let path = scenario::find("paper-bump")?;
-    let base = Scenario::load(&path)?;
+    let base = scenario::load_named("paper-bump")?;
     let constants = plant_constants(&base)?;
     let failed = |label: &str| {
         let label = label.to_string();
@@ -596,8 +593,7 @@ fn paper_report(out: &Path) -> Result<(), String> {
 }
 
 fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
-    let path = scenario::find(name)?;
-    let base = Scenario::load(&path)?;
+    let base = scenario::load_named(name)?;
     let constants = plant_constants(&base)?;
     let mut steps = steps.to_vec();
     steps.sort_by(|a, b| b.total_cmp(a));
@@ -608,7 +604,7 @@ fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
         scenario.validate()?;
         let started = std::time::Instant::now();
         let results = run_scenario(&scenario, scenario.active)
-            .map_err(|f| format!("{}: step {step} s: {f}", path.display()))?;
+            .map_err(|f| format!("{name}: step {step} s: {f}"))?;
         let seconds = started.elapsed().as_secs_f64();
         rows.push((step, Measures::of(&results, &constants)?, seconds));
     }
@@ -676,8 +672,8 @@ fn simulate(
     set: &[String],
     output: &Path,
 ) -> Result<(), String> {
-    use active_suspension::import::Fmu;
     use fmi2_description::{Causality, ValueKind};
+    use fmi2_import::Fmu;
     let fmu = Fmu::load(path).map_err(|e| e.to_string())?;
     let mut slave = fmu.instantiate("fmu", true).map_err(|e| e.to_string())?;
     for assignment in set {

@@ -7,6 +7,28 @@ use std::f64::consts::PI;
 
 pub const GRAVITY: f64 = 9.80665;
 
+const BODY_ACCELERATION: &str = "plant:body.acceleration";
+const SUSPENSION_DEFLECTION: &str = "plant:suspension.deflection";
+const TYRE_DEFLECTION: &str = "plant:tyre.deflection";
+const TYRE_LOAD_RATIO: &str = "plant:tyre.dynamic_load_ratio";
+const ACTUATOR_FORCE: &str = "plant:actuator.force";
+const BODY_POSITION: &str = "plant:body.position";
+const VALVE_CURRENT: &str = "controller:valve.current";
+const ESTIMATE: &str = "controller:adaptation.estimate";
+
+/// The recorded columns the measures are computed from (the controller's only in an active
+/// run); every scenario run records them.
+pub const INPUTS: &[&str] = &[
+    BODY_ACCELERATION,
+    SUSPENSION_DEFLECTION,
+    TYRE_DEFLECTION,
+    TYRE_LOAD_RATIO,
+    ACTUATOR_FORCE,
+    BODY_POSITION,
+    VALVE_CURRENT,
+    ESTIMATE,
+];
+
 /// The plant constants the measures need.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PlantConstants {
@@ -105,25 +127,22 @@ impl Measures {
         let need = |name: &str| {
             samples(results, name).ok_or_else(|| format!("the run did not record {name}"))
         };
-        let acc = need("plant:body.acceleration")?;
-        let deflection = need("plant:suspension.deflection")?;
-        let tyre = need("plant:tyre.deflection")?;
+        let acc = need(BODY_ACCELERATION)?;
+        let deflection = need(SUSPENSION_DEFLECTION)?;
+        let tyre = need(TYRE_DEFLECTION)?;
         // The plant's own ratio F_t / ((M_s + M_u) g): with lift-off the tyre force is not
         // K_t times the deflection.
-        let tyre_load: Vec<f64> = need("plant:tyre.dynamic_load_ratio")?
-            .iter()
-            .map(|x| x.abs())
-            .collect();
-        let force = need("plant:actuator.force")?;
-        let position = need("plant:body.position")?;
+        let tyre_load: Vec<f64> = need(TYRE_LOAD_RATIO)?.iter().map(|x| x.abs()).collect();
+        let force = need(ACTUATOR_FORCE)?;
+        let position = need(BODY_POSITION)?;
         let time = results.column("time").unwrap_or_default();
         let dt = if time.len() > 1 {
             (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64
         } else {
             0.0
         };
-        let current = samples(results, "controller:valve.current").unwrap_or_default();
-        let estimate = samples(results, "controller:adaptation.estimate");
+        let current = samples(results, VALVE_CURRENT).unwrap_or_default();
+        let estimate = samples(results, ESTIMATE);
         Ok(Measures {
             rms_body_acceleration: rms(&acc),
             peak_body_acceleration: peak(&acc),

@@ -1,153 +1,138 @@
-//! Builds the FMU crates and zips each into `target/fmu/<modelIdentifier>.fmu` with its
-//! modelDescription.xml, its binary and a documentation page.
+//! The FMUs this binary carries. build.rs builds their libraries; they are embedded here with
+//! their modelDescriptions, and [`write_fmus`] zips each into `<dir>/<modelIdentifier>.fmu`
+//! with a documentation page, and writes the SSP beside them. Nothing here needs the source
+//! tree or cargo.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-/// One FMU of this workspace.
-pub struct FmuCrate {
+/// One FMU carried by this binary.
+pub struct EmbeddedFmu {
     pub model_identifier: &'static str,
-    pub package: &'static str,
-    pub library: &'static str,
+    pub model_description: &'static str,
+    pub library: &'static [u8],
 }
 
-pub const FMUS: &[FmuCrate] = &[
-    FmuCrate {
+pub const FMUS: &[EmbeddedFmu] = &[
+    EmbeddedFmu {
         model_identifier: "QuarterCarPlant",
-        package: "fmu-plant",
-        library: "fmu_plant",
+        model_description: include_str!("../modelDescription/QuarterCarPlant.xml"),
+        library: include_bytes!(env!("FMU_LIBRARY_QuarterCarPlant")),
     },
-    FmuCrate {
+    EmbeddedFmu {
         model_identifier: "FuzzySmcController",
-        package: "fmu-controller",
-        library: "fmu_controller",
+        model_description: include_str!("../modelDescription/FuzzySmcController.xml"),
+        library: include_bytes!(env!("FMU_LIBRARY_FuzzySmcController")),
     },
-    FmuCrate {
+    EmbeddedFmu {
         model_identifier: "SuspensionMeasures",
-        package: "fmu-measures",
-        library: "fmu_measures",
+        model_description: include_str!("../modelDescription/SuspensionMeasures.xml"),
+        library: include_bytes!(env!("FMU_LIBRARY_SuspensionMeasures")),
     },
 ];
 
-pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+/// `<dir>/<model_identifier>.fmu`
+pub fn fmu_file(dir: &Path, model_identifier: &str) -> PathBuf {
+    dir.join(format!("{model_identifier}.fmu"))
 }
 
-pub fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join("target"))
-}
-
-/// Where `package` puts the FMU called `model_identifier`.
-pub fn fmu_path(model_identifier: &str) -> PathBuf {
-    target_dir()
-        .join("fmu")
-        .join(format!("{model_identifier}.fmu"))
-}
-
-fn newest_modification(dir: &Path) -> Option<std::time::SystemTime> {
-    let mut newest = None;
-    for entry in std::fs::read_dir(dir).ok()?.flatten() {
-        let path = entry.path();
-        let time = if path.is_dir() {
-            newest_modification(&path)
-        } else {
-            entry.metadata().and_then(|m| m.modified()).ok()
-        };
-        newest = newest.max(time);
-    }
-    newest
-}
-
-/// True when an `.fmu` is missing or older than any source it is built from (the FMU crates,
-/// the FMI layer, the modelDescriptions). Outside the source tree it is never stale.
-pub fn needs_packaging() -> bool {
-    let root = workspace_root();
-    let sources = [
-        "fmu-plant",
-        "fmu-controller",
-        "fmu-measures",
-        "fmi2-export",
-        "fmi2-description",
-        "modelDescription",
-    ];
-    let newest_source = sources
-        .iter()
-        .filter_map(|d| newest_modification(&root.join(d)))
-        .max();
-    let outputs = FMUS
-        .iter()
-        .map(|fmu| fmu_path(fmu.model_identifier))
-        .chain([crate::ssp::ssp_path()]);
-    outputs.into_iter().any(|path| {
-        let built = std::fs::metadata(path).and_then(|m| m.modified());
-        match (built, newest_source) {
-            (Err(_), _) => true,
-            (Ok(built), Some(source)) => source > built,
-            (Ok(_), None) => false,
-        }
-    })
-}
-
-/// Builds the shared libraries in release mode and writes every `.fmu` and the system's
-/// `.ssp` beside them; returns their paths.
-pub fn package_all() -> Result<Vec<PathBuf>, String> {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut build = Command::new(cargo);
-    build
-        .current_dir(workspace_root())
-        .args(["build", "--release", "--locked"]);
-    for fmu in FMUS {
-        build.args(["-p", fmu.package]);
-    }
-    let status = build
-        .status()
-        .map_err(|e| format!("cannot run cargo to build the FMU libraries: {e}"))?;
-    if !status.success() {
-        return Err(format!("building the FMU libraries failed ({status})"));
-    }
+/// Writes the three FMUs and the SSP of the coupled system into `dir`.
+pub fn write_fmus(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let mut written = FMUS
         .iter()
-        .map(package_one)
+        .map(|fmu| package_one(fmu, dir))
         .collect::<Result<Vec<_>, _>>()?;
-    written.push(crate::ssp::write_ours()?);
+    written.push(crate::ssp::write_ours(dir)?);
     Ok(written)
 }
 
-fn package_one(fmu: &FmuCrate) -> Result<PathBuf, String> {
-    let root = workspace_root();
-    let xml_path = root
-        .join("modelDescription")
-        .join(format!("{}.xml", fmu.model_identifier));
-    let xml =
-        std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
-    let description = fmi2_description::ModelDescription::parse(&xml)
-        .map_err(|e| format!("{}: {e}", xml_path.display()))?;
-    let library = target_dir().join("release").join(format!(
-        "{}{}{}",
-        std::env::consts::DLL_PREFIX,
-        fmu.library,
-        std::env::consts::DLL_SUFFIX
-    ));
-    let binary = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
-    let out = fmu_path(fmu.model_identifier);
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+/// FNV-1a 64 of everything embedded: names the cache folder of this build's FMUs.
+fn fingerprint() -> u64 {
+    FMUS.iter()
+        .flat_map(|f| {
+            f.model_description
+                .as_bytes()
+                .iter()
+                .chain(f.library.iter())
+        })
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+}
+
+/// Where a run finds our FMUs when its scenario names none: `$SUSPENSION_FMU_DIR` when set,
+/// else a folder of the user's cache (`$XDG_CACHE_HOME` or `~/.cache`, else the temporary
+/// folder) named after this build, written once.
+pub fn default_fmu_dir() -> Result<PathBuf, String> {
+    if let Some(dir) = std::env::var_os("SUSPENSION_FMU_DIR") {
+        let dir = PathBuf::from(dir);
+        if FMUS
+            .iter()
+            .any(|f| !fmu_file(&dir, f.model_identifier).is_file())
+        {
+            write_fmus(&dir)?;
+        }
+        return Ok(dir);
     }
+    let cache = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(std::env::temp_dir);
+    let dir = cache.join("active-suspension").join(format!(
+        "{}-{:016x}",
+        env!("CARGO_PKG_VERSION"),
+        fingerprint()
+    ));
+    if dir.join(".complete").is_file() {
+        return Ok(dir);
+    }
+    // Written beside and renamed into place, so that processes starting together (parallel
+    // tests, sweeps) never see half an FMU.
+    let parent = dir.parent().unwrap_or(&cache).to_path_buf();
+    std::fs::create_dir_all(&parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    let staging = tempfile::Builder::new()
+        .prefix(".writing-")
+        .tempdir_in(&parent)
+        .map_err(|e| format!("{}: {e}", parent.display()))?;
+    write_fmus(staging.path())?;
+    std::fs::write(staging.path().join(".complete"), b"")
+        .map_err(|e| format!("{}: {e}", staging.path().display()))?;
+    let staged = staging.keep();
+    if std::fs::rename(&staged, &dir).is_err() {
+        // another process got there first; its copy is the same
+        let _ = std::fs::remove_dir_all(&staged);
+        if !dir.join(".complete").is_file() {
+            return Err(format!("{}: could not write the FMUs there", dir.display()));
+        }
+    }
+    Ok(dir)
+}
+
+/// The path of one of our FMUs in [`default_fmu_dir`].
+pub fn fmu_path(model_identifier: &str) -> Result<PathBuf, String> {
+    Ok(fmu_file(&default_fmu_dir()?, model_identifier))
+}
+
+fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, String> {
+    let description = fmi2_description::ModelDescription::parse(fmu.model_description)
+        .map_err(|e| format!("{}: {e}", fmu.model_identifier))?;
+    let out = fmu_file(dir, fmu.model_identifier);
     write_zip(
         &out,
         &[
-            ("modelDescription.xml".to_string(), xml.into_bytes()),
+            (
+                "modelDescription.xml".to_string(),
+                fmu.model_description.as_bytes().to_vec(),
+            ),
             (
                 format!(
                     "binaries/{}/{}{}",
-                    crate::import::platform_folder(),
+                    fmi2_import::platform_folder(),
                     fmu.model_identifier,
                     std::env::consts::DLL_SUFFIX
                 ),
-                binary,
+                fmu.library.to_vec(),
             ),
             (
                 "documentation/index.html".to_string(),

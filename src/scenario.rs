@@ -109,10 +109,19 @@ impl Scenario {
     pub fn load(path: &Path) -> Result<Scenario, String> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-        let mut scenario: Scenario =
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
         // FMU paths in a scenario are relative to the scenario file, not to where it is run
         let base = path.parent().unwrap_or(Path::new("."));
+        Scenario::parse(&text, &name, base).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// A scenario from its TOML text; `name` when the text names none, FMU paths relative to
+    /// `base`.
+    pub fn parse(text: &str, name: &str, base: &Path) -> Result<Scenario, String> {
+        let mut scenario: Scenario = toml::from_str(text).map_err(|e| e.to_string())?;
         for fmu in [
             &mut scenario.fmus.plant,
             &mut scenario.fmus.controller,
@@ -126,14 +135,9 @@ impl Scenario {
             }
         }
         if scenario.name.is_empty() {
-            scenario.name = path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default();
+            scenario.name = name.to_string();
         }
-        scenario
-            .validate()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        scenario.validate()?;
         Ok(scenario)
     }
 
@@ -175,35 +179,32 @@ impl Scenario {
     }
 }
 
-/// `scenarios/` of the workspace.
-pub fn scenario_dir() -> PathBuf {
-    crate::package::workspace_root().join("scenarios")
+mod bundled {
+    include!(concat!(env!("OUT_DIR"), "/bundled_scenarios.rs"));
 }
 
-/// A scenario by path, or by name in `scenarios/`.
-pub fn find(name_or_path: &str) -> Result<PathBuf, String> {
-    let path = PathBuf::from(name_or_path);
+/// The names of the scenarios this binary carries (the files of the repository's
+/// `scenarios/` when it was built), sorted.
+pub fn list() -> Vec<&'static str> {
+    bundled::BUNDLED.iter().map(|(name, _)| *name).collect()
+}
+
+/// A scenario by path (a file), or by the name of a bundled one. Every error names the file
+/// or the name and the key.
+pub fn load_named(name_or_path: &str) -> Result<Scenario, String> {
+    let path = Path::new(name_or_path);
     if path.is_file() {
-        return Ok(path);
+        return Scenario::load(path);
     }
-    let named = scenario_dir().join(format!("{name_or_path}.toml"));
-    if named.is_file() {
-        return Ok(named);
+    match bundled::BUNDLED
+        .iter()
+        .find(|(name, _)| *name == name_or_path)
+    {
+        Some((name, text)) => Scenario::parse(text, name, Path::new("."))
+            .map_err(|e| format!("scenario '{name}': {e}")),
+        None => Err(format!(
+            "no scenario '{name_or_path}': not a file, and not a bundled scenario ({})",
+            list().join(", ")
+        )),
     }
-    Err(format!(
-        "no scenario '{name_or_path}': not a file, and not in {} (suspension list shows them)",
-        scenario_dir().display()
-    ))
-}
-
-/// Every scenario file in `scenarios/`, sorted.
-pub fn list() -> Result<Vec<PathBuf>, String> {
-    let dir = scenario_dir();
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    Ok(files)
 }

@@ -78,8 +78,8 @@ fn rms(values: &[f64]) -> f64 {
 /// passive, comfort and tuned runs (and the passive car once more on the linear tyre).
 pub fn compare_presets() -> Result<Vec<PresetComparison>, String> {
     let mut rows = Vec::new();
-    for path in scenario::list()? {
-        let base = Scenario::load(&path)?;
+    for name in scenario::list() {
+        let base = scenario::load_named(name)?;
         if base.parameters.controller.contains_key("preset") {
             continue;
         }
@@ -174,7 +174,7 @@ pub fn limit_cycle_scenario(height: f64, duration: f64) -> Scenario {
 /// the controller FMU's own start values.
 fn pressure_command_limit() -> Result<f64, String> {
     let (_, controller) = crate::system::default_fmus()?;
-    let fmu = crate::import::Fmu::load(&controller).map_err(|e| e.to_string())?;
+    let fmu = fmi2_import::Fmu::load(&controller).map_err(|e| e.to_string())?;
     let start = |name: &str| {
         fmu.description
             .variable_by_name(name)

@@ -1,12 +1,12 @@
 //! The active suspension as the master runs it: the plant and the controller FMUs loaded,
 //! parameterised and connected from a scenario, the road on the plant's input.
 
-use crate::import::{Fmu, Slave};
-use crate::package::{fmu_path, package_all};
+use crate::package::fmu_path;
 use crate::road::Road;
 use crate::scenario::{ParameterValue, Scenario, DEFAULT_RECORD};
 use cosim::{Component, Connection, External, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
+use fmi2_import::{Fmu, Slave};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -14,16 +14,12 @@ pub const PLANT: &str = "plant";
 pub const CONTROLLER: &str = "controller";
 pub const ROAD_INPUT: &str = "road.elevation";
 
-/// The default FMU paths, building and packaging them first when they are missing or older
-/// than their sources.
+/// The plant and controller FMUs this binary carries ([`crate::package::default_fmu_dir`]).
 pub fn default_fmus() -> Result<(PathBuf, PathBuf), String> {
-    let plant = fmu_path("QuarterCarPlant");
-    let controller = fmu_path("FuzzySmcController");
-    if crate::package::needs_packaging() {
-        eprintln!("building and packaging the FMUs ...");
-        package_all()?;
-    }
-    Ok((plant, controller))
+    Ok((
+        fmu_path("QuarterCarPlant")?,
+        fmu_path("FuzzySmcController")?,
+    ))
 }
 
 pub fn set_parameters(
@@ -366,12 +362,32 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         if !active && qualified.starts_with(CONTROLLER) {
             continue;
         }
+        if probes.iter().any(|p: &Probe| p.name == qualified) {
+            continue;
+        }
         let (component, value_reference) =
             variable_ref(&fmus, &names, &qualified, Causality::Output, &ctx).map_err(fail)?;
         probes.push(Probe {
             component,
             value_reference,
             name: qualified,
+        });
+    }
+    // The measures are computed from the recording: what they read is recorded whatever the
+    // scenario's list says.
+    for (i, qualified) in crate::measures::INPUTS.iter().enumerate() {
+        if (!active && qualified.starts_with(CONTROLLER))
+            || probes.iter().any(|p| p.name == *qualified)
+        {
+            continue;
+        }
+        let ctx = format!("measure input {i}");
+        let (component, value_reference) =
+            variable_ref(&fmus, &names, qualified, Causality::Output, &ctx).map_err(fail)?;
+        probes.push(Probe {
+            component,
+            value_reference,
+            name: qualified.to_string(),
         });
     }
 

@@ -3,16 +3,16 @@
 
 mod common;
 
-use active_suspension::import::Slave;
 use common::*;
-use fmi2_export::ffi::*;
+use fmi2_import::Slave;
+use fmi2_sys::*;
 use std::ffi::CString;
 
 /// Asserts that `f` is refused with fmi2Error and a message, and changes nothing.
 fn refused(
     s: &mut Slave,
     what: &str,
-    f: impl FnOnce(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status,
+    f: impl FnOnce(Fmi2Component, &fmi2_import::Functions) -> Fmi2Status,
 ) {
     let before = snapshot(s);
     s.take_log();
@@ -55,8 +55,7 @@ fn shared_cases(s: &mut Slave, t: &Targets) -> usize {
     // SAFETY (all closures below): the pointers are either valid or deliberately NULL, which
     // the FMU must detect before reading.
     let mut check =
-        |what: &str,
-         f: &dyn Fn(Fmi2Component, &active_suspension::import::Functions) -> Fmi2Status| {
+        |what: &str, f: &dyn Fn(Fmi2Component, &fmi2_import::Functions) -> Fmi2Status| {
             refused(s, what, f);
             cases += 1;
         };
@@ -171,10 +170,10 @@ fn shared_cases(s: &mut Slave, t: &Targets) -> usize {
     cases
 }
 
-fn stepped_once(model_identifier: &str) -> (active_suspension::import::Fmu, Slave) {
-    let fmu = active_suspension::import::Fmu::load(&active_suspension::package::fmu_path(
-        model_identifier,
-    ))
+fn stepped_once(model_identifier: &str) -> (fmi2_import::Fmu, Slave) {
+    let fmu = fmi2_import::Fmu::load(
+        &active_suspension::package::fmu_path(model_identifier).expect("our FMUs are written"),
+    )
     .unwrap_or_else(|e| panic!("{e}"));
     let mut s = fmu.instantiate("bad", true).unwrap();
     s.setup_experiment(None, 0.0, None).unwrap();
@@ -384,9 +383,9 @@ fn measures_bad_arguments_are_refused_with_a_message_and_change_nothing() {
 /// items is one of them.
 #[test]
 fn controller_parameters_out_of_range_are_refused_before_initialisation() {
-    let fmu = active_suspension::import::Fmu::load(&active_suspension::package::fmu_path(
-        "FuzzySmcController",
-    ))
+    let fmu = fmi2_import::Fmu::load(
+        &active_suspension::package::fmu_path("FuzzySmcController").expect("our FMUs are written"),
+    )
     .unwrap_or_else(|e| panic!("{e}"));
     let mut s = fmu.instantiate("range", true).unwrap();
     let preset = vr(&fmu, "preset");

@@ -12,9 +12,9 @@
 
 mod common;
 
-use active_suspension::import::{Fmu, Slave};
 use common::*;
-use fmi2_export::ffi::*;
+use fmi2_import::{Fmu, Slave};
+use fmi2_sys::*;
 use std::ffi::CString;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,8 +79,11 @@ fn subjects() -> Vec<Subject> {
             }),
         },
         Subject {
-            fmu: Fmu::load(&active_suspension::package::fmu_path("FuzzySmcController"))
-                .unwrap_or_else(|e| panic!("{e}")),
+            fmu: Fmu::load(
+                &active_suspension::package::fmu_path("FuzzySmcController")
+                    .expect("our FMUs are written"),
+            )
+            .unwrap_or_else(|e| panic!("{e}")),
             input: "body.position",
             boolean: Some("command_override.enabled"),
             output: "valve.current",
@@ -88,8 +91,11 @@ fn subjects() -> Vec<Subject> {
             fail_a_step: None,
         },
         Subject {
-            fmu: Fmu::load(&active_suspension::package::fmu_path("SuspensionMeasures"))
-                .unwrap_or_else(|e| panic!("{e}")),
+            fmu: Fmu::load(
+                &active_suspension::package::fmu_path("SuspensionMeasures")
+                    .expect("our FMUs are written"),
+            )
+            .unwrap_or_else(|e| panic!("{e}")),
             input: "body.acceleration",
             boolean: None,
             output: "rms_body_acceleration",

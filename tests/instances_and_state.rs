@@ -3,8 +3,8 @@
 
 mod common;
 
-use active_suspension::import::Fmu;
 use common::*;
+use fmi2_import::Fmu;
 
 const OUTPUTS: &[&str] = &[
     "body.position",
@@ -126,7 +126,7 @@ fn damaged_or_foreign_serialized_states_are_refused() {
 #[test]
 fn threads_stepping_their_own_instances_match_a_serial_run() {
     let fmu = std::sync::Arc::new(plant());
-    let run_one = |fmu: &active_suspension::import::Fmu, seed: usize| {
+    let run_one = |fmu: &fmi2_import::Fmu, seed: usize| {
         let mut s = initialized(
             fmu,
             &format!("t{seed}"),
@@ -164,8 +164,10 @@ fn a_thousand_instances_of_each_fmu_live_side_by_side() {
     const N: usize = 1000;
     const STEPS: usize = 20;
     let plant = plant();
-    let controller = Fmu::load(&active_suspension::package::fmu_path("FuzzySmcController"))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let controller = Fmu::load(
+        &active_suspension::package::fmu_path("FuzzySmcController").expect("our FMUs are written"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let road = vr(&plant, "road.elevation");
     let body = vr(&plant, "body.position");
     let x1 = vr(&controller, "body.position");

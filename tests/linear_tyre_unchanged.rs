@@ -3,7 +3,7 @@
 //! existed: the fingerprints in tests/fixtures/ were taken from the runs of commit ca676bd.
 //! A later change that alters the numerics on purpose regenerates them and says so.
 
-use active_suspension::scenario::{self, Scenario};
+use active_suspension::scenario;
 use active_suspension::studies::{with_preset, with_tyre_lift_off, PRESET_TUNED};
 use active_suspension::system::run_scenario;
 use cosim::Results;
@@ -45,7 +45,7 @@ fn the_linear_tyre_with_tuned_reproduces_the_earlier_runs_bit_for_bit() {
     let scenarios = fixture["scenarios"].as_object().expect("scenarios");
     assert_eq!(scenarios.len(), 7);
     for (name, runs) in scenarios {
-        let base = Scenario::load(&scenario::find(name).expect("bundled")).expect("loads");
+        let base = scenario::load_named(name).expect("bundled");
         let linear = with_tyre_lift_off(&base, false);
         let s = if base.parameters.controller.contains_key("preset") {
             linear

@@ -7,10 +7,10 @@
 //! The broken archives are built in temporary directories from `target/fmu/*.fmu`
 //! (`cargo run --release -- package` writes them).
 
-use active_suspension::import::{Fmu, ImportError};
 use active_suspension::package::fmu_path;
 use active_suspension::scenario::Scenario;
 use active_suspension::system::run_scenario;
+use fmi2_import::{Fmu, ImportError};
 use rand::{RngCore, SeedableRng};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -20,7 +20,7 @@ const PLANT: &str = "QuarterCarPlant";
 const CONTROLLER: &str = "FuzzySmcController";
 
 fn packaged(model: &str) -> PathBuf {
-    let path = fmu_path(model);
+    let path = fmu_path(model).expect("our FMUs are written");
     assert!(
         path.is_file(),
         "{} is missing: run `cargo run --release -- package` first (scripts/test does)",

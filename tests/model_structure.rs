@@ -25,7 +25,7 @@ fn direct_feedthrough_is_exactly_what_the_description_declares() {
         .iter()
         .map(|u| vars[u.index - 1].value_reference)
         .collect();
-    let read = |s: &mut active_suspension::import::Slave| {
+    let read = |s: &mut fmi2_import::Slave| {
         let mut v = vec![0.0; output_vrs.len()];
         s.get_real(&output_vrs, &mut v).unwrap();
         v

@@ -8,8 +8,8 @@
 
 mod common;
 
-use active_suspension::import::{Fmu, LogRecord, Slave, Status};
 use common::vr;
+use fmi2_import::{Fmu, LogRecord, Slave, Status};
 
 fn instance(fmu: &Fmu, reals: &[(&str, f64)]) -> Slave {
     let mut s = fmu.instantiate("limits", true).expect("instantiates");
@@ -166,8 +166,10 @@ fn currents_far_beyond_the_rating_hold_the_spool_at_its_stop_and_the_pressure_at
 
 #[test]
 fn controller_inputs_beyond_any_plausible_range_are_clamped_with_a_warning() {
-    let fmu = Fmu::load(&active_suspension::package::fmu_path("FuzzySmcController"))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let fmu = Fmu::load(
+        &active_suspension::package::fmu_path("FuzzySmcController").expect("our FMUs are written"),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let mut s = instance(&fmu, &[]);
     let huge = |t: f64| if t < 0.5 { 1e300 } else { 0.01 };
     let (rows, log) = drive_expecting(

@@ -9,9 +9,9 @@
 
 mod common;
 
-use active_suspension::import::{Fmu, Slave, Status};
 use common::snapshot;
 use fmi2_description::{Causality, ValueKind};
+use fmi2_import::{Fmu, Slave, Status};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRunner};
 
@@ -156,10 +156,10 @@ fn pools(fmu: &Fmu) -> Pools {
     }
 }
 
-fn status_of<T>(r: &Result<T, active_suspension::import::ImportError>) -> Status {
+fn status_of<T>(r: &Result<T, fmi2_import::ImportError>) -> Status {
     match r {
         Ok(_) => Status::Ok,
-        Err(active_suspension::import::ImportError::Call { status, .. }) => *status,
+        Err(fmi2_import::ImportError::Call { status, .. }) => *status,
         Err(_) => Status::Error,
     }
 }
@@ -258,7 +258,7 @@ fn apply(
     pools: &Pools,
     op: &Op,
     time: &mut f64,
-    saved: &mut Option<active_suspension::import::FmuState>,
+    saved: &mut Option<fmi2_import::FmuState>,
 ) -> Status {
     match op {
         Op::SetupExperiment {
@@ -351,8 +351,10 @@ fn apply(
 }
 
 fn check_fmu(model_identifier: &str, cases: u32, seed: u64) {
-    let fmu = Fmu::load(&active_suspension::package::fmu_path(model_identifier))
-        .unwrap_or_else(|e| panic!("{e} (run `cargo run --release -- package` first)"));
+    let fmu = Fmu::load(
+        &active_suspension::package::fmu_path(model_identifier).expect("our FMUs are written"),
+    )
+    .unwrap_or_else(|e| panic!("{e} (run `cargo run --release -- package` first)"));
     let pools = pools(&fmu);
     let config = Config {
         cases,
@@ -440,7 +442,7 @@ fn an_impossibly_long_step_is_discarded_with_advice() {
     let before = snapshot(&mut s);
     s.take_log();
     let result = s.do_step(0.0, 1e300);
-    let Err(active_suspension::import::ImportError::Call { status, .. }) = &result else {
+    let Err(fmi2_import::ImportError::Call { status, .. }) = &result else {
         panic!("expected Discard, got {result:?}");
     };
     assert_eq!(*status, Status::Discard);
@@ -469,7 +471,8 @@ fn damaged_serialized_states_are_refused() {
         ("SuspensionMeasures", 13),
     ] {
         let fmu =
-            Fmu::load(&active_suspension::package::fmu_path(id)).unwrap_or_else(|e| panic!("{e}"));
+            Fmu::load(&active_suspension::package::fmu_path(id).expect("our FMUs are written"))
+                .unwrap_or_else(|e| panic!("{e}"));
         let mut slave = fmu.instantiate("fuzz", true).expect("instantiates");
         slave.setup_experiment(None, 0.0, None).expect("setup");
         slave.enter_initialization_mode().expect("enter");

@@ -10,19 +10,13 @@ use cosim::Results;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
+/// The SSP beside the FMUs this build carries (written on first use).
 fn packaged_ssp() -> PathBuf {
-    let path = ssp::ssp_path();
-    assert!(
-        path.is_file(),
-        "{} is missing: run `cargo run --release -- package` first (scripts/test does)",
-        path.display()
-    );
-    path
+    ssp::ssp_path().unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn paper_bump(seconds: f64) -> Scenario {
-    let mut s = Scenario::load(&active_suspension::scenario::find("paper-bump").expect("found"))
-        .expect("paper-bump loads");
+    let mut s = active_suspension::scenario::load_named("paper-bump").expect("paper-bump loads");
     s.duration = seconds;
     s
 }

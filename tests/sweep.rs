@@ -1,14 +1,12 @@
 //! The sweep: a grid runs on several threads to exactly the measures of a one-thread run,
 //! the passive run is shared by the points of a road, and theta reaches the plant.
 
-use active_suspension::scenario::Scenario;
 use active_suspension::sweep::{run, Grid};
 use active_suspension::system::plant_constants;
 
 #[test]
 fn parallel_sweep_equals_serial_and_theta_matters() {
-    let path = active_suspension::scenario::find("iso8608-class-c").expect("scenario");
-    let mut base = Scenario::load(&path).expect("loads");
+    let mut base = active_suspension::scenario::load_named("iso8608-class-c").expect("loads");
     base.duration = 1.5;
     let grid = Grid {
         classes: vec!['B', 'D'],

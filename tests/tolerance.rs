@@ -6,8 +6,8 @@
 
 mod common;
 
-use active_suspension::import::{Fmu, LogRecord};
 use common::{paper_bump, vr};
+use fmi2_import::{Fmu, LogRecord};
 
 /// 3 s of the active plant on the paper-bump road with a constant 2 mA current.
 fn run(

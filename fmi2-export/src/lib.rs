@@ -13,7 +13,8 @@
 //! (rust-fmi) targets FMI 3.0 only.
 
 pub mod entry;
-pub mod ffi;
+/// The C types, from fmi2-sys (re-exported for the export macro).
+pub use fmi2_sys as ffi;
 pub mod fmu_state;
 pub mod instance;
 pub mod state_machine;

@@ -10,13 +10,13 @@
 
 pub mod ssd;
 
-use crate::import::Fmu;
 use crate::scenario::{ParameterValue, Scenario};
 use crate::system::{
     feeds_through, instantiate_for_run, same_name_links, set_parameters, ROAD_INPUT,
 };
 use cosim::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
+use fmi2_import::Fmu;
 use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
     RealType, System, SystemStructureDescription, Unit, Units,
@@ -85,9 +85,14 @@ pub fn road_connectors(system: &System) -> BTreeSet<&str> {
         .collect()
 }
 
-/// Where `suspension package` writes the system: next to the FMUs.
-pub fn ssp_path() -> PathBuf {
-    crate::package::fmu_path(SYSTEM_NAME).with_extension("ssp")
+/// Where the system is written beside the FMUs in `dir`.
+pub fn ssp_file(dir: &Path) -> PathBuf {
+    dir.join(format!("{SYSTEM_NAME}.ssp"))
+}
+
+/// The system beside the default FMUs ([`crate::package::default_fmu_dir`]).
+pub fn ssp_path() -> Result<PathBuf, String> {
+    Ok(ssp_file(&crate::package::default_fmu_dir()?))
 }
 
 fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, String> {
@@ -293,13 +298,13 @@ pub fn describe(
     })
 }
 
-/// Writes our system to [`ssp_path`] from the packaged FMUs.
-pub fn write_ours() -> Result<PathBuf, String> {
+/// Writes our system into `dir` from the FMUs there.
+pub fn write_ours(dir: &Path) -> Result<PathBuf, String> {
     let members: Vec<(String, PathBuf)> = MEMBERS
         .iter()
-        .map(|(name, id)| (name.to_string(), crate::package::fmu_path(id)))
+        .map(|(name, id)| (name.to_string(), crate::package::fmu_file(dir, id)))
         .collect();
-    let out = ssp_path();
+    let out = ssp_file(dir);
     write(&out, &members, MEASURES, 10.0)?;
     Ok(out)
 }

@@ -1,18 +1,12 @@
 //! Shared by the integration tests: the packaged FMUs and small drivers.
 #![allow(dead_code)]
 
-use active_suspension::import::{Fmu, Slave};
 use active_suspension::package::fmu_path;
+use fmi2_import::{Fmu, Slave};
 
-/// The packaged plant FMU (`cargo run --release -- package` writes it; the README's test
-/// command does so before running the tests).
+/// The plant FMU this build carries, written on first use (active_suspension::package).
 pub fn plant() -> Fmu {
-    let path = fmu_path("QuarterCarPlant");
-    assert!(
-        path.is_file(),
-        "{} is missing: run `cargo run --release -- package` first (scripts/test does)",
-        path.display()
-    );
+    let path = fmu_path("QuarterCarPlant").expect("our FMUs are written");
     Fmu::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -1,6 +1,6 @@
 //! The FMU binary's entry points, resolved once with libloading.
 
-use fmi2_export::ffi::*;
+use fmi2_sys::*;
 use std::ffi::c_char;
 use std::path::Path;
 

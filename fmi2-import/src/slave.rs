@@ -1,7 +1,7 @@
 //! One instance of an imported FMU, with its own logger.
 
 use super::{Functions, ImportError, Status};
-use fmi2_export::ffi::*;
+use fmi2_sys::*;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::{Arc, Mutex};
 
