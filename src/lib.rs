@@ -11,3 +11,4 @@ pub mod ssp;
 pub mod studies;
 pub mod sweep;
 pub mod system;
+pub mod wiring;

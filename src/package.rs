@@ -3,7 +3,6 @@
 //! with a documentation page, and writes the SSP beside them. Nothing here needs the source
 //! tree or cargo.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// One FMU carried by this binary.
@@ -43,8 +42,56 @@ pub fn write_fmus(dir: &Path) -> Result<Vec<PathBuf>, String> {
         .iter()
         .map(|fmu| package_one(fmu, dir))
         .collect::<Result<Vec<_>, _>>()?;
-    written.push(crate::ssp::write_ours(dir)?);
+    written.push(write_system(dir)?);
     Ok(written)
+}
+
+/// The coupled system's name, and its file beside the FMUs.
+pub const SYSTEM_NAME: &str = "ActiveSuspension";
+
+/// The component names of our FMUs in every run and in the system.
+pub const PLANT: &str = "plant";
+pub const CONTROLLER: &str = "controller";
+
+/// The members of our system: (component name, model identifier).
+pub const MEMBERS: &[(&str, &str)] = &[
+    (PLANT, "QuarterCarPlant"),
+    (CONTROLLER, "FuzzySmcController"),
+    ("measures", "SuspensionMeasures"),
+];
+
+/// The component whose outputs are the system's outputs.
+pub const MEASURES: &str = "measures";
+
+/// `<dir>/ActiveSuspension.ssp`
+pub fn ssp_file(dir: &Path) -> PathBuf {
+    dir.join(format!("{SYSTEM_NAME}.ssp"))
+}
+
+/// The system beside the default FMUs ([`default_fmu_dir`]).
+pub fn ssp_path() -> Result<PathBuf, String> {
+    Ok(ssp_file(&default_fmu_dir()?))
+}
+
+/// Writes our system into `dir` from the FMUs there: plant, controller and measures connected
+/// by matching names, the road elevation the system input, the measures its outputs.
+pub fn write_system(dir: &Path) -> Result<PathBuf, String> {
+    let members: Vec<(String, PathBuf)> = MEMBERS
+        .iter()
+        .map(|(name, id)| (name.to_string(), fmu_file(dir, id)))
+        .collect();
+    let out = ssp_file(dir);
+    crate::ssp::write(
+        &out,
+        &crate::ssp::SystemSpec {
+            name: SYSTEM_NAME,
+            description: "Hydraulic active quarter-car suspension: plant, fuzzy sliding-mode controller and running measures (docs/model.md); the road elevation is the system input",
+            members: &members,
+            exposed: Some(MEASURES),
+            stop_time: 10.0,
+        },
+    )?;
+    Ok(out)
 }
 
 /// FNV-1a 64 of everything embedded: names the cache folder of this build's FMUs.
@@ -118,7 +165,7 @@ fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, String> {
     let description = fmi2_description::ModelDescription::parse(fmu.model_description)
         .map_err(|e| format!("{}: {e}", fmu.model_identifier))?;
     let out = fmu_file(dir, fmu.model_identifier);
-    write_zip(
+    crate::ssp::write_zip(
         &out,
         &[
             (
@@ -141,23 +188,6 @@ fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, String> {
         ],
     )?;
     Ok(out)
-}
-
-pub(crate) fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let options = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
-    for (name, bytes) in entries {
-        zip.start_file(name.as_str(), options)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        zip.write_all(bytes)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    zip.finish()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(())
 }
 
 fn escape(text: &str) -> String {

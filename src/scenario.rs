@@ -8,14 +8,7 @@ use std::path::{Path, PathBuf};
 
 pub use cosim::Algorithm;
 
-/// A parameter value in a scenario file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum ParameterValue {
-    Boolean(bool),
-    Integer(i64),
-    Real(f64),
-}
+pub use crate::wiring::ParameterValue;
 
 /// Paths of the FMUs; by default the ones `suspension package` writes.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

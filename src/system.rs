@@ -3,15 +3,19 @@
 
 use crate::package::fmu_path;
 use crate::road::Road;
-use crate::scenario::{ParameterValue, Scenario, DEFAULT_RECORD};
+use crate::scenario::{Scenario, DEFAULT_RECORD};
+use crate::wiring::{
+    feeds_through, instantiate_for_run, same_name_links, set_parameters, variable_ref,
+    ParameterValue,
+};
 use cosim::{Component, Connection, External, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
-use fmi2_import::{Fmu, Slave};
-use std::collections::BTreeMap;
+use fmi2_import::Fmu;
+use std::collections::BTreeSet;
 use std::path::PathBuf;
+use std::sync::Arc;
 
-pub const PLANT: &str = "plant";
-pub const CONTROLLER: &str = "controller";
+pub use crate::package::{CONTROLLER, PLANT};
 pub const ROAD_INPUT: &str = "road.elevation";
 
 /// The plant and controller FMUs this binary carries ([`crate::package::default_fmu_dir`]).
@@ -22,161 +26,51 @@ pub fn default_fmus() -> Result<(PathBuf, PathBuf), String> {
     ))
 }
 
-pub fn set_parameters(
-    fmu: &Fmu,
-    slave: &mut Slave,
-    component: &str,
-    values: &BTreeMap<String, ParameterValue>,
-) -> Result<(), String> {
-    for (name, value) in values {
-        let key = format!("parameters.{component}.{name}");
-        let variable = fmu
-            .description
-            .variable_by_name(name)
-            .ok_or_else(|| format!("{key}: {} has no variable '{name}'", fmu.model_name()))?;
-        if variable.causality != Causality::Parameter {
-            return Err(format!(
-                "{key}: '{name}' of {} is not a parameter (causality {:?})",
-                fmu.model_name(),
-                variable.causality
-            ));
-        }
-        let vr = variable.value_reference;
-        let result = match (variable.kind(), value) {
-            (Some(ValueKind::Real), ParameterValue::Real(x)) => slave.set_real(&[vr], &[*x]),
-            (Some(ValueKind::Real), ParameterValue::Integer(i)) => {
-                slave.set_real(&[vr], &[*i as f64])
-            }
-            (Some(ValueKind::Integer), ParameterValue::Integer(i)) => {
-                let i = i32::try_from(*i)
-                    .map_err(|_| format!("{key} = {i}: out of the 32-bit integer range"))?;
-                slave.set_integer(&[vr], &[i])
-            }
-            (Some(ValueKind::Boolean), ParameterValue::Boolean(b)) => {
-                slave.set_boolean(&[vr], &[*b])
-            }
-            (kind, value) => {
-                return Err(format!(
-                    "{key} = {value:?}: '{name}' is {kind:?}, expected a value of that type"
-                ))
-            }
-        };
-        result.map_err(|e| format!("{key}: {e}"))?;
-    }
-    Ok(())
-}
-
-/// One connection of the same-name rule: the input `name` of component `to` fed by the output
-/// of the same name (and type) of component `from`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Link {
-    pub from: usize,
-    pub to: usize,
-    pub name: String,
-}
-
-/// The same-name rule, which scenario runs and the SSP export both wire by: each input of one
-/// component fed by the output of the same name and type of the first other component that
-/// has one. Inputs no other component feeds are left out.
-pub fn same_name_links(descriptions: &[&ModelDescription]) -> Vec<Link> {
-    let mut links = Vec::new();
-    for (to, md) in descriptions.iter().enumerate() {
-        for input in md
-            .variables()
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-        {
-            let source = descriptions.iter().enumerate().position(|(from, other)| {
-                from != to
-                    && other.variable_by_name(&input.name).is_some_and(|v| {
-                        v.causality == Causality::Output && v.kind() == input.kind()
-                    })
-            });
-            if let Some(from) = source {
-                links.push(Link {
-                    from,
-                    to,
-                    name: input.name.clone(),
-                });
-            }
-        }
-    }
-    links
-}
-
-/// Whether the output `name` depends directly on an input, as the ModelStructure declares
-/// (no declaration, or no dependencies attribute, counts as yes).
-pub fn feeds_through(fmu: &Fmu, name: &str) -> bool {
-    let md = &fmu.description;
-    let Some(index) = md.variables().iter().position(|v| v.name == name) else {
-        return true;
-    };
-    let declared = md
-        .model_structure
-        .outputs
-        .as_ref()
-        .and_then(|o| o.unknowns.iter().find(|u| u.index == index + 1));
-    match declared.and_then(|u| u.dependency_indices()) {
-        Some(Ok(deps)) => deps.iter().any(|&d| {
-            md.variables()
-                .get(d.wrapping_sub(1))
-                .is_some_and(|v| v.causality == Causality::Input)
-        }),
-        _ => true,
-    }
-}
-
-fn component_index(names: &[&str], component: &str, context: &str) -> Result<usize, String> {
-    names
+/// The road rule for a system's inputs: the system input connectors connected to a component
+/// input named [`ROAD_INPUT`] (the plant's), whatever their own names (`road_elevation` in the
+/// files `package` writes, `road.elevation` in older ones).
+pub fn road_connectors(system: &crate::ssp::ssd::System) -> BTreeSet<&str> {
+    system
+        .connections
         .iter()
-        .position(|n| *n == component)
-        .ok_or_else(|| format!("{context}: no component '{component}' (this run has {names:?})"))
+        .flat_map(|c| &c.connections)
+        .filter(|c| c.start_element.is_none() && c.end_element.is_some())
+        .filter(|c| c.end_connector == ROAD_INPUT)
+        .map(|c| c.start_connector.as_str())
+        .collect()
 }
 
-fn variable_ref(
-    fmus: &[&Fmu],
-    names: &[&str],
-    qualified: &str,
-    causality: Causality,
-    context: &str,
-) -> Result<(usize, u32), String> {
-    let (component, variable) = qualified
-        .split_once(':')
-        .ok_or_else(|| format!("{context} = \"{qualified}\": expected \"component:variable\""))?;
-    let c = component_index(names, component, context)?;
-    let v = fmus[c]
-        .description
-        .variable_by_name(variable)
-        .filter(|v| v.causality == causality && v.kind() == Some(ValueKind::Real))
-        .ok_or_else(|| {
-            format!(
-                "{context} = \"{qualified}\": {} has no Real {causality:?} '{variable}'",
-                fmus[c].model_name()
-            )
-        })?;
-    Ok((c, v.value_reference))
-}
-
-/// Instantiates `fmu` as `name` with every log category on but the per-call trace, which
-/// would cost more than the step itself.
-pub fn instantiate_for_run(fmu: &Fmu, name: &str) -> Result<Slave, String> {
-    let mut slave = fmu.instantiate(name, true).map_err(|e| e.to_string())?;
-    let categories: Vec<String> = fmu
-        .description
-        .log_category_names()
+/// A scenario as a run of a loaded system: its road on the road inputs (recorded as
+/// `road.elevation`, as a scenario run records it), its plant and controller parameters on the
+/// components of those names, its duration, step and algorithm.
+pub fn system_run(system: &crate::ssp::LoadedSystem, scenario: &Scenario) -> crate::ssp::SystemRun {
+    let road = scenario.road.build();
+    let signal: Arc<dyn Fn(f64) -> f64 + Send + Sync> = Arc::new(move |t| road.elevation(t));
+    let inputs = road_connectors(&system.description.system)
         .into_iter()
-        .filter(|c| c != "logCalls" && c != "logAll")
+        .map(|connector| crate::ssp::SystemInput {
+            connector: connector.to_string(),
+            column: ROAD_INPUT.to_string(),
+            signal: signal.clone(),
+        })
         .collect();
-    if !categories.is_empty() {
-        // all off, then the wanted ones on: right whether an FMU reads a list as "only
-        // these" or as "these too"
-        let names: Vec<&str> = categories.iter().map(String::as_str).collect();
-        slave
-            .set_debug_logging(false, &[])
-            .and_then(|_| slave.set_debug_logging(true, &names))
-            .map_err(|e| e.to_string())?;
+    let parameters = [
+        (PLANT, &scenario.parameters.plant),
+        (CONTROLLER, &scenario.parameters.controller),
+    ]
+    .into_iter()
+    .map(|(name, values)| (name.to_string(), values.clone()))
+    .collect();
+    crate::ssp::SystemRun {
+        parameters,
+        inputs,
+        setup: Setup {
+            start: 0.0,
+            stop: scenario.duration,
+            step: scenario.step,
+            algorithm: scenario.algorithm,
+        },
     }
-    Ok(slave)
 }
 
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario and runs it, active
@@ -190,7 +84,7 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
     if let Some(ssp) = &scenario.fmus.system {
         let system = crate::ssp::LoadedSystem::load(ssp).map_err(fail)?;
         if active {
-            return system.run(scenario);
+            return system.run(&system_run(&system, scenario));
         }
         // the passive baseline: the system's plant alone
         let plant = system.fmu(PLANT).ok_or_else(|| {

@@ -5,14 +5,14 @@
 
 use active_suspension::scenario::{ParameterValue, Scenario};
 use active_suspension::ssp::{self, ssd::SystemStructureDescription, LoadedSystem};
-use active_suspension::system::run_scenario;
+use active_suspension::system::{run_scenario, system_run};
 use cosim::Results;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 /// The SSP beside the FMUs this build carries (written on first use).
 fn packaged_ssp() -> PathBuf {
-    ssp::ssp_path().unwrap_or_else(|e| panic!("{e}"))
+    active_suspension::package::ssp_path().unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn paper_bump(seconds: f64) -> Scenario {
@@ -199,7 +199,7 @@ fn parameter_bindings_set_what_a_scenario_sets() {
 fn refused(ssp: &Path) -> String {
     match LoadedSystem::load(ssp) {
         Err(e) => e,
-        Ok(system) => match system.run(&paper_bump(0.01)) {
+        Ok(system) => match system.run(&system_run(&system, &paper_bump(0.01))) {
             Err(f) => f.error.to_string(),
             Ok(_) => panic!("{} ran", ssp.display()),
         },
@@ -557,7 +557,14 @@ fn connector_names_that_would_collide_are_refused() {
     let a = description_only_fmu(dir.path(), "A", &[("input", "gap.width")]);
     let b = description_only_fmu(dir.path(), "B", &[("output", "gap_width")]);
     let members = vec![("a".to_string(), a.clone()), ("b".to_string(), b)];
-    let message = ssp::describe(&members, "b", 1.0).expect_err("a collision");
+    let spec = |members, exposed| ssp::SystemSpec {
+        name: "S",
+        description: "",
+        members,
+        exposed: Some(exposed),
+        stop_time: 1.0,
+    };
+    let message = ssp::describe(&spec(&members, "b")).expect_err("a collision");
     assert!(
         message.contains("gap.width") && message.contains("gap_width"),
         "{message}"
@@ -565,7 +572,7 @@ fn connector_names_that_would_collide_are_refused() {
     // apart, each is fine, and the step is the members' DefaultExperiment step
     let c = description_only_fmu(dir.path(), "C", &[("output", "gap_height")]);
     let members = vec![("a".to_string(), a), ("c".to_string(), c)];
-    let d = ssp::describe(&members, "c", 1.0).expect("described");
+    let d = ssp::describe(&spec(&members, "c")).expect("described");
     let xml = d.to_xml().expect("xml");
     assert!(
         xml.contains("<ssd:Connector name=\"gap_width\" kind=\"input\">"),

@@ -1,18 +1,14 @@
-//! The coupled system as one SSP 1.0 archive: writing ours (`suspension package`) and
-//! running any `.ssp` whose system is a flat set of FMI 2.0 CS FMUs.
-//!
-//! Archive layout: `SystemStructure.ssd` at the top, each FMU under `resources/`.
-//! Our system: `plant`, `controller` and `measures`, connected by matching names (as the
-//! master connects a scenario's FMUs); every input left unconnected (the road elevation)
-//! becomes a system input, and the outputs of `measures` become the system outputs. System
-//! connectors are named by [`system_connector_name`] (`road_elevation`), and the system
-//! carries OMSimulator's annotation of its fixed-step master.
+//! SSP 1.0 for flat systems of FMI 2.0 CS FMUs, with no knowledge of what they model:
+//! [`describe`] and [`write`] make an archive from FMUs connected by the same-name rule
+//! (`SystemStructure.ssd` at the top, each FMU under `resources/`, OMSimulator's annotation of
+//! its fixed-step master, system connectors named by [`system_connector_name`]);
+//! [`LoadedSystem::load`] reads one (running nothing), and [`LoadedSystem::run`] runs it on the
+//! engine with a signal for each system input.
 
 pub mod ssd;
 
-use crate::scenario::{ParameterValue, Scenario};
-use crate::system::{
-    feeds_through, instantiate_for_run, same_name_links, set_parameters, ROAD_INPUT,
+use crate::wiring::{
+    feeds_through, instantiate_for_run, same_name_links, set_parameters, ParameterValue,
 };
 use cosim::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
@@ -21,20 +17,10 @@ use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
     RealType, System, SystemStructureDescription, Unit, Units,
 };
-use std::collections::{BTreeMap, BTreeSet};
-use std::io::Read;
+use std::collections::BTreeMap;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-
-pub const SYSTEM_NAME: &str = "ActiveSuspension";
-
-/// The members of our system: (component name, model identifier).
-pub const MEMBERS: &[(&str, &str)] = &[
-    ("plant", "QuarterCarPlant"),
-    ("controller", "FuzzySmcController"),
-    ("measures", "SuspensionMeasures"),
-];
-/// The component whose outputs are the system's outputs.
-pub const MEASURES: &str = "measures";
+use std::sync::Arc;
 
 /// The tolerances written into OMSimulator's annotation (absolute and relative). They do not
 /// change the plant's integrator, whose tolerance is its parameter `integrator_tolerance`.
@@ -71,31 +57,8 @@ pub fn system_connector_name(variable: &str) -> String {
     }
 }
 
-/// The master's rule for the road among a system's inputs: the system input connectors
-/// connected to a component input named [`ROAD_INPUT`] (the plant's), whatever their own
-/// names (`road_elevation` in the files written here, `road.elevation` in older ones).
-pub fn road_connectors(system: &System) -> BTreeSet<&str> {
-    system
-        .connections
-        .iter()
-        .flat_map(|c| &c.connections)
-        .filter(|c| c.start_element.is_none() && c.end_element.is_some())
-        .filter(|c| c.end_connector == ROAD_INPUT)
-        .map(|c| c.start_connector.as_str())
-        .collect()
-}
-
-/// Where the system is written beside the FMUs in `dir`.
-pub fn ssp_file(dir: &Path) -> PathBuf {
-    dir.join(format!("{SYSTEM_NAME}.ssp"))
-}
-
-/// The system beside the default FMUs ([`crate::package::default_fmu_dir`]).
-pub fn ssp_path() -> Result<PathBuf, String> {
-    Ok(ssp_file(&crate::package::default_fmu_dir()?))
-}
-
-fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, String> {
+/// One file of a zip archive.
+pub fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, String> {
     let file = std::fs::File::open(archive).map_err(|e| format!("{}: {e}", archive.display()))?;
     let mut zip = zip::ZipArchive::new(file)
         .map_err(|e| format!("{}: not a zip archive: {e}", archive.display()))?;
@@ -133,15 +96,23 @@ fn connector(
     c
 }
 
-/// The SSD of a flat system of FMUs (name, path of the .fmu), connected by matching names;
-/// unconnected inputs become system inputs, `exposed`'s outputs system outputs, each named by
+/// What a system is made of, for [`describe`] and [`write`].
+pub struct SystemSpec<'a> {
+    pub name: &'a str,
+    pub description: &'a str,
+    /// (component name, path of its .fmu)
+    pub members: &'a [(String, PathBuf)],
+    /// The component whose outputs become the system's outputs, if any.
+    pub exposed: Option<&'a str>,
+    pub stop_time: f64,
+}
+
+/// The SSD of a flat system of FMUs, connected by matching names; unconnected inputs become
+/// system inputs, the exposed component's outputs system outputs, each named by
 /// [`system_connector_name`]. OMSimulator's fixed-step master steps by the members' default
 /// experiment step (the smallest `DefaultExperiment stepSize` they declare).
-pub fn describe(
-    members: &[(String, PathBuf)],
-    exposed: &str,
-    stop_time: f64,
-) -> Result<SystemStructureDescription, String> {
+pub fn describe(spec: &SystemSpec) -> Result<SystemStructureDescription, String> {
+    let (members, stop_time) = (spec.members, spec.stop_time);
     let mut descriptions = Vec::new();
     for (name, path) in members {
         let xml = read_entry(path, "modelDescription.xml")?;
@@ -221,7 +192,7 @@ pub fn describe(
             .filter(|v| v.causality == Causality::Output)
         {
             connectors.push(connector(output, "output", &unit_names));
-            if name == exposed {
+            if Some(name.as_str()) == spec.exposed {
                 let mut c = connector(output, "output", &unit_names);
                 c.name = system_connector_name(&output.name);
                 c.description = output.description.clone();
@@ -268,13 +239,10 @@ pub fn describe(
         xmlns_ssc: ssd::NS_SSC.into(),
         xmlns_oms: Some(ssd::NS_OMS.into()),
         version: "1.0".into(),
-        name: SYSTEM_NAME.into(),
+        name: spec.name.into(),
         system: System {
-            name: SYSTEM_NAME.into(),
-            description: Some(
-                "Hydraulic active quarter-car suspension: plant, fuzzy sliding-mode controller and running measures (docs/model.md); the road elevation is the system input"
-                    .into(),
-            ),
+            name: spec.name.into(),
+            description: Some(spec.description.into()),
             connectors: Some(Connectors {
                 connectors: system_connectors,
             }),
@@ -298,25 +266,10 @@ pub fn describe(
     })
 }
 
-/// Writes our system into `dir` from the FMUs there.
-pub fn write_ours(dir: &Path) -> Result<PathBuf, String> {
-    let members: Vec<(String, PathBuf)> = MEMBERS
-        .iter()
-        .map(|(name, id)| (name.to_string(), crate::package::fmu_file(dir, id)))
-        .collect();
-    let out = ssp_file(dir);
-    write(&out, &members, MEASURES, 10.0)?;
-    Ok(out)
-}
-
 /// Writes an `.ssp`: the SSD and each member's `.fmu` under `resources/`.
-pub fn write(
-    out: &Path,
-    members: &[(String, PathBuf)],
-    exposed: &str,
-    stop_time: f64,
-) -> Result<(), String> {
-    let description = describe(members, exposed, stop_time)?;
+pub fn write(out: &Path, spec: &SystemSpec) -> Result<(), String> {
+    let members = spec.members;
+    let description = describe(spec)?;
     let mut entries = vec![(
         "SystemStructure.ssd".to_string(),
         description.to_xml()?.into_bytes(),
@@ -331,7 +284,43 @@ pub fn write(
         let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
         entries.push((component.source.clone(), bytes));
     }
-    crate::package::write_zip(out, &entries)
+    write_zip(out, &entries)
+}
+
+/// Writes a zip archive of (name, bytes), deflated.
+pub fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        zip.write_all(bytes)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    zip.finish()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
+}
+
+/// A signal driving one system input connector during [`LoadedSystem::run`].
+pub struct SystemInput {
+    /// The system input connector's name.
+    pub connector: String,
+    /// The column it is recorded as.
+    pub column: String,
+    pub signal: Arc<dyn Fn(f64) -> f64 + Send + Sync>,
+}
+
+/// How [`LoadedSystem::run`] runs a system.
+pub struct SystemRun {
+    /// Parameter values by component, set after (over) the SSD's own bindings.
+    pub parameters: BTreeMap<String, BTreeMap<String, ParameterValue>>,
+    /// A signal for every system input connector that is connected.
+    pub inputs: Vec<SystemInput>,
+    pub setup: Setup,
 }
 
 /// An `.ssp` read and unpacked: its description and its FMUs, loaded.
@@ -490,11 +479,10 @@ impl LoadedSystem {
         self.index(component).map(|i| &self.components[i].1)
     }
 
-    /// Runs the system over the scenario's road, duration, step and algorithm. Parameters:
-    /// the SSD's bindings, then the scenario's for components named `plant` and `controller`.
-    /// Recorded: every component output declared as a connector (as `component:name`) and
-    /// every system output (by its name).
-    pub fn run(&self, scenario: &Scenario) -> Result<Results, Failure> {
+    /// Runs the system. Parameters: the SSD's bindings, then `run.parameters`. Recorded: the
+    /// system inputs, every component output declared as a connector (as `component:name`)
+    /// and every system output (by its name).
+    pub fn run(&self, run: &SystemRun) -> Result<Results, Failure> {
         let fail = |message: String| Failure {
             time: 0.0,
             error: Box::new(cosim::EngineError::Preparation(message)),
@@ -508,13 +496,9 @@ impl LoadedSystem {
             for (_, variable, value) in self.bindings.iter().filter(|(c, _, _)| c == name) {
                 values.insert(variable.clone(), value.clone());
             }
-            let from_scenario = match name.as_str() {
-                crate::system::PLANT => Some(&scenario.parameters.plant),
-                crate::system::CONTROLLER => Some(&scenario.parameters.controller),
-                _ => None,
-            };
             values.extend(
-                from_scenario
+                run.parameters
+                    .get(name)
                     .into_iter()
                     .flatten()
                     .map(|(k, v)| (k.clone(), v.clone())),
@@ -549,11 +533,9 @@ impl LoadedSystem {
             }
             Ok((i, v.value_reference))
         };
-        let road = scenario.road.build();
         let mut connections = Vec::new();
         let mut externals = Vec::new();
         let mut probes = Vec::new();
-        let road_inputs = road_connectors(system);
         let declared_inputs: Vec<&str> = system
             .connectors
             .iter()
@@ -607,25 +589,27 @@ impl LoadedSystem {
                             c.start_connector
                         )));
                     }
-                    if !road_inputs.contains(c.start_connector.as_str()) {
+                    let Some(input) = run.inputs.iter().find(|i| i.connector == c.start_connector)
+                    else {
+                        let driven: Vec<&str> =
+                            run.inputs.iter().map(|i| i.connector.as_str()).collect();
                         return Err(fail(format!(
-                            "connection {label}: system input '{}' has no signal; the master drives the system input connected to '{ROAD_INPUT}' with the scenario's road",
+                            "connection {label}: system input '{}' has no signal (this run drives {driven:?})",
                             c.start_connector
                         )));
-                    }
+                    };
                     let target = variable(to, &c.end_connector, Causality::Input)
                         .map_err(|e| fail(format!("connection {label}: {e}")))?;
-                    let road = road.clone();
-                    // recorded as a scenario run records the road, whatever the system
-                    // input's own name
-                    let name = if externals.iter().any(|e: &External| e.name == ROAD_INPUT) {
+                    let signal = input.signal.clone();
+                    // a system input feeding several components is recorded once
+                    let name = if externals.iter().any(|e: &External| e.name == input.column) {
                         format!("{to}:{}", c.end_connector)
                     } else {
-                        ROAD_INPUT.to_string()
+                        input.column.clone()
                     };
                     externals.push(External {
                         to: target,
-                        signal: Box::new(move |t| road.elevation(t)),
+                        signal: Box::new(move |t| signal(t)),
                         name,
                     });
                 }
@@ -681,11 +665,6 @@ impl LoadedSystem {
             externals,
             probes: component_probes,
         };
-        master.run(&Setup {
-            start: 0.0,
-            stop: scenario.duration,
-            step: scenario.step,
-            algorithm: scenario.algorithm,
-        })
+        master.run(&run.setup)
     }
 }
