@@ -7,8 +7,6 @@ pub mod package;
 pub mod report;
 pub mod road;
 pub mod scenario;
-pub mod ssp;
 pub mod studies;
 pub mod sweep;
 pub mod system;
-pub mod wiring;

@@ -81,9 +81,9 @@ pub fn write_system(dir: &Path) -> Result<PathBuf, String> {
         .map(|(name, id)| (name.to_string(), fmu_file(dir, id)))
         .collect();
     let out = ssp_file(dir);
-    crate::ssp::write(
+    ssp::write(
         &out,
-        &crate::ssp::SystemSpec {
+        &ssp::SystemSpec {
             name: SYSTEM_NAME,
             description: "Hydraulic active quarter-car suspension: plant, fuzzy sliding-mode controller and running measures (docs/model.md); the road elevation is the system input",
             members: &members,
@@ -165,7 +165,7 @@ fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, String> {
     let description = fmi2_description::ModelDescription::parse(fmu.model_description)
         .map_err(|e| format!("{}: {e}", fmu.model_identifier))?;
     let out = fmu_file(dir, fmu.model_identifier);
-    crate::ssp::write_zip(
+    ssp::write_zip(
         &out,
         &[
             (

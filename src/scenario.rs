@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 pub use cosim::Algorithm;
 
-pub use crate::wiring::ParameterValue;
+pub use fmi2_import::wiring::ParameterValue;
 
 /// Paths of the FMUs; by default the ones `suspension package` writes.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

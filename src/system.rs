@@ -4,12 +4,12 @@
 use crate::package::fmu_path;
 use crate::road::Road;
 use crate::scenario::{Scenario, DEFAULT_RECORD};
-use crate::wiring::{
+use cosim::{Component, Connection, External, Master, Probe, Results, Setup};
+use fmi2_description::{Causality, ModelDescription, ValueKind};
+use fmi2_import::wiring::{
     feeds_through, instantiate_for_run, same_name_links, set_parameters, variable_ref,
     ParameterValue,
 };
-use cosim::{Component, Connection, External, Master, Probe, Results, Setup};
-use fmi2_description::{Causality, ModelDescription, ValueKind};
 use fmi2_import::Fmu;
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -29,7 +29,7 @@ pub fn default_fmus() -> Result<(PathBuf, PathBuf), String> {
 /// The road rule for a system's inputs: the system input connectors connected to a component
 /// input named [`ROAD_INPUT`] (the plant's), whatever their own names (`road_elevation` in the
 /// files `package` writes, `road.elevation` in older ones).
-pub fn road_connectors(system: &crate::ssp::ssd::System) -> BTreeSet<&str> {
+pub fn road_connectors(system: &ssp::ssd::System) -> BTreeSet<&str> {
     system
         .connections
         .iter()
@@ -43,12 +43,12 @@ pub fn road_connectors(system: &crate::ssp::ssd::System) -> BTreeSet<&str> {
 /// A scenario as a run of a loaded system: its road on the road inputs (recorded as
 /// `road.elevation`, as a scenario run records it), its plant and controller parameters on the
 /// components of those names, its duration, step and algorithm.
-pub fn system_run(system: &crate::ssp::LoadedSystem, scenario: &Scenario) -> crate::ssp::SystemRun {
+pub fn system_run(system: &ssp::LoadedSystem, scenario: &Scenario) -> ssp::SystemRun {
     let road = scenario.road.build();
     let signal: Arc<dyn Fn(f64) -> f64 + Send + Sync> = Arc::new(move |t| road.elevation(t));
     let inputs = road_connectors(&system.description.system)
         .into_iter()
-        .map(|connector| crate::ssp::SystemInput {
+        .map(|connector| ssp::SystemInput {
             connector: connector.to_string(),
             column: ROAD_INPUT.to_string(),
             signal: signal.clone(),
@@ -61,7 +61,7 @@ pub fn system_run(system: &crate::ssp::LoadedSystem, scenario: &Scenario) -> cra
     .into_iter()
     .map(|(name, values)| (name.to_string(), values.clone()))
     .collect();
-    crate::ssp::SystemRun {
+    ssp::SystemRun {
         parameters,
         inputs,
         setup: Setup {
@@ -82,7 +82,7 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         results: Results::default(),
     };
     if let Some(ssp) = &scenario.fmus.system {
-        let system = crate::ssp::LoadedSystem::load(ssp).map_err(fail)?;
+        let system = ssp::LoadedSystem::load(ssp).map_err(fail)?;
         if active {
             return system.run(&system_run(&system, scenario));
         }
@@ -312,7 +312,7 @@ pub fn plant_constants(scenario: &Scenario) -> Result<crate::measures::PlantCons
     let (fmu, _system) = match (&scenario.fmus.plant, &scenario.fmus.system) {
         (Some(p), _) => (Fmu::load(p).map_err(|e| e.to_string())?, None),
         (None, Some(ssp)) => {
-            let system = crate::ssp::LoadedSystem::load(ssp)?;
+            let system = ssp::LoadedSystem::load(ssp)?;
             let plant = system
                 .fmu(PLANT)
                 .ok_or_else(|| format!("{}: no component '{PLANT}'", ssp.display()))?;

@@ -1,5 +1,6 @@
 //! Bad arguments through the C ABI: each answers fmi2Error with a message in
 //! logStatusError and leaves the instance's state unchanged (equal serialized FMU state).
+#![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
 
 mod common;
 

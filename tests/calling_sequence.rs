@@ -9,6 +9,7 @@
 //! form and never fails, so it has no StepFailed), Terminated. StepInProgress and StepCanceled do not
 //! exist for a synchronous FMU; Error and Fatal are reached only by internal faults, which
 //! the layer's own tests provoke with a model that panics (fmi2-export/src/tests.rs).
+#![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
 
 mod common;
 

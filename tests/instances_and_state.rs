@@ -1,5 +1,6 @@
 //! Instances are independent, and FMU states (in memory and serialized) restore a run to the
 //! bit.
+#![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
 
 mod common;
 

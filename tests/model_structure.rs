@@ -1,6 +1,7 @@
 //! The ModelStructure of the packaged FMU against its behaviour: perturbing an input at a
 //! communication point (no step taken) must change exactly the outputs whose declared
 //! dependencies name that input.
+#![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
 
 mod common;
 

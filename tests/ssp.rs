@@ -4,9 +4,9 @@
 //! master cannot run faithfully, each refused with a message naming what it does not support.
 
 use active_suspension::scenario::{ParameterValue, Scenario};
-use active_suspension::ssp::{self, ssd::SystemStructureDescription, LoadedSystem};
 use active_suspension::system::{run_scenario, system_run};
 use cosim::Results;
+use ssp::{self, ssd::SystemStructureDescription, LoadedSystem};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 

@@ -8,6 +8,7 @@
 mod binding;
 mod simulator;
 mod slave;
+pub mod wiring;
 
 pub use binding::Functions;
 pub use slave::{FmuState, LogRecord, Slave};

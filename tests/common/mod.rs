@@ -1,5 +1,6 @@
 //! Shared by the integration tests: the packaged FMUs and small drivers.
 #![allow(dead_code)]
+#![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
 
 use active_suspension::package::fmu_path;
 use fmi2_import::{Fmu, Slave};

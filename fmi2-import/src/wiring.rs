@@ -2,8 +2,8 @@
 //! through the setter of the variable's type, the same-name wiring rule, feedthrough from the
 //! ModelStructure, instantiation for a run. Nothing here knows what the FMUs model.
 
+use crate::{Fmu, Slave};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
-use fmi2_import::{Fmu, Slave};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 

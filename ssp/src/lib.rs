@@ -7,11 +7,11 @@
 
 pub mod ssd;
 
-use crate::wiring::{
-    feeds_through, instantiate_for_run, same_name_links, set_parameters, ParameterValue,
-};
 use cosim::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
+use fmi2_import::wiring::{
+    feeds_through, instantiate_for_run, same_name_links, set_parameters, ParameterValue,
+};
 use fmi2_import::Fmu;
 use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
