@@ -5,13 +5,22 @@
 //! same instance is refused, not raced), converts arguments to Rust types, calls
 //! [`Instance`], logs a refusal through the instance's logger and returns the status. Every
 //! body runs inside `catch_unwind`: a panic becomes fmi2Error and the Error state.
+//!
+//! There is one body per shape of call, generic where the C functions differ only in a type:
+//! [`get`] and [`set`] serve `fmi2Get<Type>` / `fmi2Set<Type>` and [`get_status`] the five
+//! status functions, for the value types of [`types`] ([`Real`], [`Integer`], [`Boolean`],
+//! [`Str`], [`StatusCode`]); [`without_arguments`] serves the five calls that take only the
+//! component. The exported `extern "C"` functions are one-line calls of these.
 
 use crate::ffi::*;
-use crate::instance::{Instance, LogSink, Refusal, Status, Value};
-use crate::{Experiment, Model, ValueKind};
+use crate::instance::{CallResult, Instance, LogSink, Refusal, Status};
+use crate::{Experiment, Model};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Mutex, TryLockError};
+
+pub mod types;
+pub use types::{Boolean, Integer, Real, StatusCode, StatusType, Str, ValueType};
 
 /// What an `fmi2Component` points to.
 pub struct Handle<M: Model> {
@@ -161,6 +170,21 @@ unsafe fn with_instance<M: Model>(
     }
 }
 
+/// The body of every entry point but fmi2Instantiate and fmi2FreeInstance: `body` runs on the
+/// locked instance, a refusal is logged, a panic anywhere becomes fmi2Error.
+///
+/// # Safety
+/// `c` is NULL or a component returned by this FMU's fmi2Instantiate and not yet freed.
+unsafe fn call<M: Model>(
+    c: Fmi2Component,
+    body: impl FnOnce(&mut Slot<M>) -> Result<Status, Refusal>,
+) -> Fmi2Status {
+    guarded(FMI2_ERROR, || {
+        // SAFETY: `c` is as this function's contract says.
+        unsafe { with_instance::<M>(c, body) }
+    })
+}
+
 fn bad_pointer(what: &str) -> Refusal {
     Refusal::error(format!("{what} is NULL"))
 }
@@ -264,20 +288,19 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const Fmi2String,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let list = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
-                let mut names = Vec::with_capacity(n);
-                for p in list {
-                    names.push(read_str(*p).ok_or_else(|| bad_pointer("a category name"))?);
-                }
-                s.instance
-                    .set_debug_logging(logging_on != FMI2_FALSE, &names)
-            })
-        }
-    })
+    // SAFETY: `c` and `categories` (`n` elements, each NULL or NUL-terminated) are as this
+    // function's contract says.
+    unsafe {
+        call::<M>(c, |s| {
+            let list = slice(categories, n).ok_or_else(|| bad_pointer("categories"))?;
+            let mut names = Vec::with_capacity(n);
+            for p in list {
+                names.push(read_str(*p).ok_or_else(|| bad_pointer("a category name"))?);
+            }
+            s.instance
+                .set_debug_logging(logging_on != FMI2_FALSE, &names)
+        })
+    }
 }
 
 /// # Safety
@@ -290,307 +313,143 @@ pub unsafe fn setup_experiment<M: Model>(
     stop_time_defined: Fmi2Boolean,
     stop_time: f64,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                s.instance.log_call(|| {
-                    format!("fmi2SetupExperiment(tolerance {tolerance} defined {tolerance_defined}, start {start_time}, stop {stop_time} defined {stop_time_defined})")
-                });
-                s.instance.setup_experiment(Experiment {
-                    start_time,
-                    stop_time: (stop_time_defined != FMI2_FALSE).then_some(stop_time),
-                    tolerance: (tolerance_defined != FMI2_FALSE).then_some(tolerance),
-                })
+    // SAFETY: `c` is as this function's contract says.
+    unsafe {
+        call::<M>(c, |s| {
+            s.instance.log_call(|| {
+                format!("fmi2SetupExperiment(tolerance {tolerance} defined {tolerance_defined}, start {start_time}, stop {stop_time} defined {stop_time_defined})")
+            });
+            s.instance.setup_experiment(Experiment {
+                start_time,
+                stop_time: (stop_time_defined != FMI2_FALSE).then_some(stop_time),
+                tolerance: (tolerance_defined != FMI2_FALSE).then_some(tolerance),
             })
-        }
-    })
+        })
+    }
 }
 
-macro_rules! simple_call {
-    ($(#[$doc:meta])* $fn_name:ident, $method:ident, $c_name:literal) => {
-        $(#[$doc])*
-        /// # Safety
-        /// `c` is NULL or a live component.
-        pub unsafe fn $fn_name<M: Model>(c: Fmi2Component) -> Fmi2Status {
-            guarded(FMI2_ERROR, || {
-                // SAFETY: forwarded contract.
-                unsafe {
-                    with_instance::<M>(c, |s| {
-                        s.instance.log_call(|| $c_name.to_string());
-                        s.instance.$method()
-                    })
-                }
-            })
-        }
-    };
+/// fmi2EnterInitializationMode, fmi2ExitInitializationMode, fmi2Terminate, fmi2Reset and
+/// fmi2CancelStep: logged (logCalls) as `name`, then `method` of the instance.
+///
+/// # Safety
+/// `c` is NULL or a live component.
+pub unsafe fn without_arguments<M: Model>(
+    c: Fmi2Component,
+    name: &'static str,
+    method: fn(&mut Instance<M>) -> CallResult<Status>,
+) -> Fmi2Status {
+    // SAFETY: `c` is as this function's contract says.
+    unsafe {
+        call::<M>(c, |s| {
+            s.instance.log_call(|| name.to_string());
+            method(&mut s.instance)
+        })
+    }
 }
 
-simple_call!(
-    enter_initialization_mode,
-    enter_initialization_mode,
-    "fmi2EnterInitializationMode"
-);
-simple_call!(
-    exit_initialization_mode,
-    exit_initialization_mode,
-    "fmi2ExitInitializationMode"
-);
-simple_call!(terminate, terminate, "fmi2Terminate");
-simple_call!(reset, reset, "fmi2Reset");
-simple_call!(cancel_step, cancel_step, "fmi2CancelStep");
-
+/// `fmi2Get<Type>` for the value type `T`.
+///
 /// # Safety
 /// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_real<M: Model>(
+pub unsafe fn get<M: Model, T: ValueType>(
     c: Fmi2Component,
-    vr: *const u32,
+    vr: *const Fmi2ValueReference,
     n: usize,
-    value: *mut f64,
+    value: *mut T::C,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get(ValueKind::Real, vrs, |v, r| {
-                    crate::VariableStore::get_real(v, r)
-                })?;
-                out.copy_from_slice(&got);
-                Ok(Status::Ok)
-            })
-        }
-    })
+    // SAFETY: `c`, `vr` (`n` readable elements) and `value` (`n` writable elements) are as
+    // this function's contract says; `slice` and `slice_mut` catch NULL.
+    unsafe {
+        call::<M>(c, |s| {
+            let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+            let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
+            let got = s.instance.get(T::KIND, vrs, |vars, r| T::read(vars, r))?;
+            T::write(got, out, &mut s.returned_strings);
+            Ok(Status::Ok)
+        })
+    }
 }
 
+/// `fmi2Set<Type>` for the value type `T`. Every value is converted and checked before any is
+/// applied ([`Instance::set`]), so a refused call changes nothing.
+///
 /// # Safety
-/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_integer<M: Model>(
+/// `c` is NULL or a live component; `vr` and `value` hold `n` elements; for [`Str`] each
+/// value is NULL or NUL-terminated.
+pub unsafe fn set<M: Model, T: ValueType>(
     c: Fmi2Component,
-    vr: *const u32,
+    vr: *const Fmi2ValueReference,
     n: usize,
-    value: *mut Fmi2Integer,
+    value: *const T::C,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get(ValueKind::Integer, vrs, |v, r| {
-                    crate::VariableStore::get_integer(v, r)
-                })?;
-                out.copy_from_slice(&got);
-                Ok(Status::Ok)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_boolean<M: Model>(
-    c: Fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *mut Fmi2Boolean,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get(ValueKind::Boolean, vrs, |v, r| {
-                    crate::VariableStore::get_boolean(v, r)
-                })?;
-                for (o, g) in out.iter_mut().zip(got) {
-                    *o = if g { FMI2_TRUE } else { FMI2_FALSE };
-                }
-                Ok(Status::Ok)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn get_string<M: Model>(
-    c: Fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *mut Fmi2String,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get(ValueKind::String, vrs, |v, r| {
-                    crate::VariableStore::get_string(v, r).map(str::to_string)
-                })?;
-                s.returned_strings = got.iter().map(|g| c_text(g)).collect();
-                for (o, g) in out.iter_mut().zip(&s.returned_strings) {
-                    *o = g.as_ptr();
-                }
-                Ok(Status::Ok)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn set_real<M: Model>(
-    c: Fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *const f64,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                s.instance
-                    .log_call(|| format!("fmi2SetReal({vrs:?}, {vals:?})"));
-                let values: Vec<Value> = vals.iter().map(|x| Value::Real(*x)).collect();
-                s.instance.set(ValueKind::Real, vrs, &values)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn set_integer<M: Model>(
-    c: Fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *const Fmi2Integer,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                s.instance
-                    .log_call(|| format!("fmi2SetInteger({vrs:?}, {vals:?})"));
-                let values: Vec<Value> = vals.iter().map(|x| Value::Integer(*x)).collect();
-                s.instance.set(ValueKind::Integer, vrs, &values)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `vr` and `value` hold `n` elements.
-pub unsafe fn set_boolean<M: Model>(
-    c: Fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *const Fmi2Boolean,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                s.instance
-                    .log_call(|| format!("fmi2SetBoolean({vrs:?}, {vals:?})"));
-                let values: Vec<Value> = vals
-                    .iter()
-                    .map(|x| Value::Boolean(*x != FMI2_FALSE))
-                    .collect();
-                s.instance.set(ValueKind::Boolean, vrs, &values)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `vr` and `value` hold `n` elements, each string NUL-terminated.
-pub unsafe fn set_string<M: Model>(
-    c: Fmi2Component,
-    vr: *const u32,
-    n: usize,
-    value: *const Fmi2String,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let ptrs = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let mut texts = Vec::with_capacity(n);
-                for p in ptrs {
-                    texts.push(read_str(*p).ok_or_else(|| bad_pointer("a string value"))?);
-                }
-                let values: Vec<Value> = texts.iter().map(|t| Value::String(t)).collect();
-                s.instance.set(ValueKind::String, vrs, &values)
-            })
-        }
-    })
+    // SAFETY: `c`, `vr` and `value` (`n` readable elements each, strings NUL-terminated) are
+    // as this function's contract says, which is also what `T::value` requires; `slice`
+    // catches NULL arrays.
+    unsafe {
+        call::<M>(c, |s| {
+            let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+            let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
+            if let Some(name) = T::SET_LOGGED_AS {
+                s.instance.log_call(|| format!("{name}({vrs:?}, {vals:?})"));
+            }
+            let values = vals
+                .iter()
+                .map(|v| T::value(v))
+                .collect::<CallResult<Vec<_>>>()?;
+            s.instance.set(T::KIND, vrs, &values)
+        })
+    }
 }
 
 /// # Safety
 /// `c` is NULL or a live component; arrays hold `n` elements.
 pub unsafe fn set_real_input_derivatives<M: Model>(
     c: Fmi2Component,
-    vr: *const u32,
+    vr: *const Fmi2ValueReference,
     n: usize,
     order: *const Fmi2Integer,
     value: *const f64,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let orders = slice(order, n).ok_or_else(|| bad_pointer("order"))?;
-                let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
-                s.instance.set_real_input_derivatives(vrs, orders, vals)
-            })
-        }
-    })
+    // SAFETY: `c` and the three arrays (`n` readable elements each) are as this function's
+    // contract says; `slice` catches NULL.
+    unsafe {
+        call::<M>(c, |s| {
+            let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+            let orders = slice(order, n).ok_or_else(|| bad_pointer("order"))?;
+            let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
+            s.instance.set_real_input_derivatives(vrs, orders, vals)
+        })
+    }
 }
 
 /// # Safety
 /// `c` is NULL or a live component; arrays hold `n` elements.
 pub unsafe fn get_real_output_derivatives<M: Model>(
     c: Fmi2Component,
-    vr: *const u32,
+    vr: *const Fmi2ValueReference,
     n: usize,
     order: *const Fmi2Integer,
     value: *mut f64,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
-                let orders = slice(order, n).ok_or_else(|| bad_pointer("order"))?;
-                let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-                let got = s.instance.get_real_output_derivatives(vrs, orders)?;
-                out.copy_from_slice(&got);
-                Ok(Status::Ok)
-            })
-        }
-    })
+    // SAFETY: `c`, `vr` and `order` (`n` readable elements) and `value` (`n` writable
+    // elements) are as this function's contract says; `slice` and `slice_mut` catch NULL.
+    unsafe {
+        call::<M>(c, |s| {
+            let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
+            let orders = slice(order, n).ok_or_else(|| bad_pointer("order"))?;
+            let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
+            let got = s.instance.get_real_output_derivatives(vrs, orders)?;
+            out.copy_from_slice(&got);
+            Ok(Status::Ok)
+        })
+    }
 }
 
 /// # Safety
 /// `c` is NULL or a live component.
 pub unsafe fn get_directional_derivative<M: Model>(c: Fmi2Component) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe { with_instance::<M>(c, |s| s.instance.get_directional_derivative()) }
-    })
+    // SAFETY: `c` is as this function's contract says.
+    unsafe { call::<M>(c, |s| s.instance.get_directional_derivative()) }
 }
 
 /// # Safety
@@ -601,177 +460,86 @@ pub unsafe fn do_step<M: Model>(
     size: f64,
     _no_prior: Fmi2Boolean,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                s.instance
-                    .log_call(|| format!("fmi2DoStep({time}, {size})"));
-                s.instance.do_step(time, size)
-            })
-        }
-    })
+    // SAFETY: `c` is as this function's contract says.
+    unsafe {
+        call::<M>(c, |s| {
+            s.instance
+                .log_call(|| format!("fmi2DoStep({time}, {size})"));
+            s.instance.do_step(time, size)
+        })
+    }
 }
 
+/// fmi2GetStatus and `fmi2Get<Type>Status` for the value type `S`.
+///
 /// # Safety
 /// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_status<M: Model>(
-    c: Fmi2Component,
-    _kind: Fmi2StatusKind,
-    value: *mut Fmi2Status,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if value.is_null() {
-                    return Err(bad_pointer("value"));
-                }
-                s.instance.no_such_status("fmi2GetStatus")
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_real_status<M: Model>(
+pub unsafe fn get_status<M: Model, S: StatusType>(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
-    value: *mut f64,
+    value: *mut S::C,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if value.is_null() {
-                    return Err(bad_pointer("value"));
+    // SAFETY: `c` is as this function's contract says; `value` is checked for NULL before it
+    // is written, and is writable otherwise (contract).
+    unsafe {
+        call::<M>(c, |s| {
+            if value.is_null() {
+                return Err(bad_pointer("value"));
+            }
+            match S::read(&s.instance, kind) {
+                Some(read) => {
+                    *value = read?;
+                    Ok(Status::Ok)
                 }
-                if kind != FMI2_LAST_SUCCESSFUL_TIME {
-                    s.instance.no_such_status("fmi2GetRealStatus")?;
-                }
-                *value = s.instance.last_successful_time()?;
-                Ok(Status::Ok)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_integer_status<M: Model>(
-    c: Fmi2Component,
-    _kind: Fmi2StatusKind,
-    value: *mut Fmi2Integer,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if value.is_null() {
-                    return Err(bad_pointer("value"));
-                }
-                s.instance.no_such_status("fmi2GetIntegerStatus")
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_boolean_status<M: Model>(
-    c: Fmi2Component,
-    kind: Fmi2StatusKind,
-    value: *mut Fmi2Boolean,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if value.is_null() {
-                    return Err(bad_pointer("value"));
-                }
-                if kind != FMI2_TERMINATED {
-                    s.instance.no_such_status("fmi2GetBooleanStatus")?;
-                }
-                *value = if s.instance.terminated_status()? {
-                    FMI2_TRUE
-                } else {
-                    FMI2_FALSE
-                };
-                Ok(Status::Ok)
-            })
-        }
-    })
-}
-
-/// # Safety
-/// `c` is NULL or a live component; `value` is NULL or writable.
-pub unsafe fn get_string_status<M: Model>(
-    c: Fmi2Component,
-    _kind: Fmi2StatusKind,
-    value: *mut Fmi2String,
-) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if value.is_null() {
-                    return Err(bad_pointer("value"));
-                }
-                s.instance.no_such_status("fmi2GetStringStatus")
-            })
-        }
-    })
+                None => s.instance.no_such_status(S::CALL),
+            }
+        })
+    }
 }
 
 /// # Safety
 /// `c` is NULL or a live component; `state` is NULL or points to a writable fmi2FMUstate.
 pub unsafe fn get_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if state.is_null() {
-                    return Err(bad_pointer("FMUstate"));
-                }
-                let existing = (!(*state).is_null()).then(|| *state as usize);
-                let handle = s.instance.get_fmu_state(existing)?;
-                *state = handle as Fmi2FmuState;
-                Ok(Status::Ok)
-            })
-        }
-    })
+    // SAFETY: `c` is as this function's contract says; `state` is checked for NULL before it
+    // is read or written, and points to an fmi2FMUstate otherwise (contract).
+    unsafe {
+        call::<M>(c, |s| {
+            if state.is_null() {
+                return Err(bad_pointer("FMUstate"));
+            }
+            let existing = (!(*state).is_null()).then(|| *state as usize);
+            let handle = s.instance.get_fmu_state(existing)?;
+            *state = handle as Fmi2FmuState;
+            Ok(Status::Ok)
+        })
+    }
 }
 
 /// # Safety
 /// `c` is NULL or a live component. `state` is never dereferenced.
 pub unsafe fn set_fmu_state<M: Model>(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe { with_instance::<M>(c, |s| s.instance.set_fmu_state(state as usize)) }
-    })
+    // SAFETY: `c` is as this function's contract says; `state` is only looked up as a number.
+    unsafe { call::<M>(c, |s| s.instance.set_fmu_state(state as usize)) }
 }
 
 /// # Safety
 /// `c` is NULL or a live component; `state` is NULL or points to an fmi2FMUstate.
 pub unsafe fn free_fmu_state<M: Model>(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if state.is_null() {
-                    return Err(bad_pointer("FMUstate"));
-                }
-                if (*state).is_null() {
-                    return Ok(Status::Ok);
-                }
-                let status = s.instance.free_fmu_state(*state as usize)?;
-                *state = std::ptr::null_mut();
-                Ok(status)
-            })
-        }
-    })
+    // SAFETY: `c` is as this function's contract says; `state` is checked for NULL before it
+    // is read or written, and points to an fmi2FMUstate otherwise (contract).
+    unsafe {
+        call::<M>(c, |s| {
+            if state.is_null() {
+                return Err(bad_pointer("FMUstate"));
+            }
+            if (*state).is_null() {
+                return Ok(Status::Ok);
+            }
+            let status = s.instance.free_fmu_state(*state as usize)?;
+            *state = std::ptr::null_mut();
+            Ok(status)
+        })
+    }
 }
 
 /// # Safety
@@ -781,18 +549,17 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
     state: Fmi2FmuState,
     size: *mut usize,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if size.is_null() {
-                    return Err(bad_pointer("size"));
-                }
-                *size = s.instance.serialized_size(state as usize)?;
-                Ok(Status::Ok)
-            })
-        }
-    })
+    // SAFETY: `c` is as this function's contract says; `size` is checked for NULL before it is
+    // written, and is writable otherwise (contract).
+    unsafe {
+        call::<M>(c, |s| {
+            if size.is_null() {
+                return Err(bad_pointer("size"));
+            }
+            *size = s.instance.serialized_size(state as usize)?;
+            Ok(Status::Ok)
+        })
+    }
 }
 
 /// # Safety
@@ -803,24 +570,23 @@ pub unsafe fn serialize_fmu_state<M: Model>(
     buffer: *mut Fmi2Byte,
     size: usize,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                let bytes = s.instance.serialize_fmu_state(state as usize)?;
-                if bytes.len() != size {
-                    return Err(Refusal::error(format!(
-                        "fmi2SerializeFMUstate: buffer of {size} bytes given, the state needs exactly {} (ask fmi2SerializedFMUstateSize)",
-                        bytes.len()
-                    )));
-                }
-                let out = slice_mut(buffer as *mut u8, size)
-                    .ok_or_else(|| bad_pointer("serializedState"))?;
-                out.copy_from_slice(&bytes);
-                Ok(Status::Ok)
-            })
-        }
-    })
+    // SAFETY: `c` and `buffer` (`size` writable bytes) are as this function's contract says;
+    // `slice_mut` catches NULL.
+    unsafe {
+        call::<M>(c, |s| {
+            let bytes = s.instance.serialize_fmu_state(state as usize)?;
+            if bytes.len() != size {
+                return Err(Refusal::error(format!(
+                    "fmi2SerializeFMUstate: buffer of {size} bytes given, the state needs exactly {} (ask fmi2SerializedFMUstateSize)",
+                    bytes.len()
+                )));
+            }
+            let out =
+                slice_mut(buffer as *mut u8, size).ok_or_else(|| bad_pointer("serializedState"))?;
+            out.copy_from_slice(&bytes);
+            Ok(Status::Ok)
+        })
+    }
 }
 
 /// # Safety
@@ -831,22 +597,22 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     size: usize,
     state: *mut Fmi2FmuState,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: forwarded contract.
-        unsafe {
-            with_instance::<M>(c, |s| {
-                if state.is_null() {
-                    return Err(bad_pointer("FMUstate"));
-                }
-                let bytes = slice(buffer as *const u8, size)
-                    .ok_or_else(|| bad_pointer("serializedState"))?;
-                let existing = (!(*state).is_null()).then(|| *state as usize);
-                let handle = s.instance.deserialize_fmu_state(bytes, existing)?;
-                *state = handle as Fmi2FmuState;
-                Ok(Status::Ok)
-            })
-        }
-    })
+    // SAFETY: `c` and `buffer` (`size` readable bytes) are as this function's contract says;
+    // `slice` catches a NULL buffer, and `state` is checked for NULL before it is read or
+    // written.
+    unsafe {
+        call::<M>(c, |s| {
+            if state.is_null() {
+                return Err(bad_pointer("FMUstate"));
+            }
+            let bytes =
+                slice(buffer as *const u8, size).ok_or_else(|| bad_pointer("serializedState"))?;
+            let existing = (!(*state).is_null()).then(|| *state as usize);
+            let handle = s.instance.deserialize_fmu_state(bytes, existing)?;
+            *state = handle as Fmi2FmuState;
+            Ok(Status::Ok)
+        })
+    }
 }
 
 /// Marker so the macro can name `c_void` without the FMU crate importing it.
@@ -862,6 +628,7 @@ macro_rules! export_fmi2_cosimulation {
             use $crate::entry as e;
             use $crate::ffi::*;
             type M = $model;
+            type I = $crate::instance::Instance<M>;
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> Fmi2String {
@@ -916,22 +683,34 @@ macro_rules! export_fmi2_cosimulation {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::enter_initialization_mode::<M>(c) }
+                unsafe {
+                    e::without_arguments::<M>(
+                        c,
+                        "fmi2EnterInitializationMode",
+                        I::enter_initialization_mode,
+                    )
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::exit_initialization_mode::<M>(c) }
+                unsafe {
+                    e::without_arguments::<M>(
+                        c,
+                        "fmi2ExitInitializationMode",
+                        I::exit_initialization_mode,
+                    )
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::terminate::<M>(c) }
+                unsafe { e::without_arguments::<M>(c, "fmi2Terminate", I::terminate) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::reset::<M>(c) }
+                unsafe { e::without_arguments::<M>(c, "fmi2Reset", I::reset) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -941,7 +720,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2Real,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_real::<M>(c, vr, n, v) }
+                unsafe { e::get::<M, e::Real>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetInteger(
@@ -951,7 +730,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2Integer,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_integer::<M>(c, vr, n, v) }
+                unsafe { e::get::<M, e::Integer>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetBoolean(
@@ -961,7 +740,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2Boolean,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_boolean::<M>(c, vr, n, v) }
+                unsafe { e::get::<M, e::Boolean>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetString(
@@ -971,7 +750,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_string::<M>(c, vr, n, v) }
+                unsafe { e::get::<M, e::Str>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetReal(
@@ -981,7 +760,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *const Fmi2Real,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::set_real::<M>(c, vr, n, v) }
+                unsafe { e::set::<M, e::Real>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetInteger(
@@ -991,7 +770,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *const Fmi2Integer,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::set_integer::<M>(c, vr, n, v) }
+                unsafe { e::set::<M, e::Integer>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetBoolean(
@@ -1001,7 +780,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *const Fmi2Boolean,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::set_boolean::<M>(c, vr, n, v) }
+                unsafe { e::set::<M, e::Boolean>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetString(
@@ -1011,7 +790,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *const Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::set_string::<M>(c, vr, n, v) }
+                unsafe { e::set::<M, e::Str>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetFMUstate(
@@ -1114,7 +893,7 @@ macro_rules! export_fmi2_cosimulation {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::cancel_step::<M>(c) }
+                unsafe { e::without_arguments::<M>(c, "fmi2CancelStep", I::cancel_step) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStatus(
@@ -1123,7 +902,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2Status,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_status::<M>(c, k, v) }
+                unsafe { e::get_status::<M, e::StatusCode>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetRealStatus(
@@ -1132,7 +911,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2Real,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_real_status::<M>(c, k, v) }
+                unsafe { e::get_status::<M, e::Real>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetIntegerStatus(
@@ -1141,7 +920,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2Integer,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_integer_status::<M>(c, k, v) }
+                unsafe { e::get_status::<M, e::Integer>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetBooleanStatus(
@@ -1150,7 +929,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2Boolean,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_boolean_status::<M>(c, k, v) }
+                unsafe { e::get_status::<M, e::Boolean>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStringStatus(
@@ -1159,7 +938,7 @@ macro_rules! export_fmi2_cosimulation {
                 v: *mut Fmi2String,
             ) -> Fmi2Status {
                 // SAFETY: the caller follows the FMI 2.0 contract for these pointers.
-                unsafe { e::get_string_status::<M>(c, k, v) }
+                unsafe { e::get_status::<M, e::Str>(c, k, v) }
             }
         }
     };
