@@ -3,7 +3,7 @@
 use active_suspension::measures::Measures;
 use active_suspension::report::{plot, write_text, Report};
 use active_suspension::scenario::{self, Algorithm};
-use active_suspension::system::{plant_constants, run_scenario};
+use active_suspension::system::run_scenario;
 use clap::{Parser, Subcommand};
 use cosim::{Component, External, Master, Probe, Results, Setup};
 use std::path::{Path, PathBuf};
@@ -297,8 +297,9 @@ fn run(
         };
     }
     scenario.validate()?;
+    active_suspension::system::check_fmus(&scenario)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     let dir = out.join(&scenario.name);
-    let constants = plant_constants(&scenario)?;
 
     let mut failures = Vec::new();
     let mut finish = |label: &str, result: Result<Results, cosim::Failure>| {
@@ -347,7 +348,7 @@ fn run(
         // a run that stopped before its first step has nothing to measure
         r.as_ref()
             .filter(|r| r.rows.len() > 1)
-            .map(|r| Measures::of(r, &constants))
+            .map(Measures::of)
             .transpose()
     };
     let report = Report::new(&scenario, measures(&active)?, measures(&passive)?);
@@ -424,7 +425,6 @@ fn sweep(
     base.validate()?;
     // package once up front, not from every thread
     active_suspension::system::default_fmus()?;
-    let constants = plant_constants(&base)?;
     let runs = grid.classes.len() * grid.speeds.len() * (grid.thetas.len() + 1);
     let bar = indicatif::ProgressBar::new(runs as u64);
     bar.set_style(
@@ -436,7 +436,7 @@ fn sweep(
     );
     bar.set_message(format!("sweep of {}", base.name));
     let tick = || bar.inc(1);
-    let outcome = sweep::run(&base, &grid, &constants, jobs, &tick)?;
+    let outcome = sweep::run(&base, &grid, jobs, &tick)?;
     bar.finish();
     let file = out.join("sweep.csv");
     write_text(&file, &sweep::csv(&outcome.rows))?;
@@ -473,7 +473,7 @@ fn sweep(
         }
     }
     if measure_speedup {
-        let serial = sweep::run(&base, &grid, &constants, 1, &|| {})?;
+        let serial = sweep::run(&base, &grid, 1, &|| {})?;
         println!(
             "one thread: {:.2} s wall; {} threads: {:.2} s wall; measured speed-up {:.2}",
             serial.wall_seconds,
@@ -492,7 +492,6 @@ fn paper_report(out: &Path) -> Result<(), String> {
     };
     use active_suspension::studies::{with_preset, PRESET_COMFORT, PRESET_PAPER, PRESET_TUNED};
     let base = scenario::load_named("paper-bump")?;
-    let constants = plant_constants(&base)?;
     let failed = |label: &str| {
         let label = label.to_string();
         move |f: cosim::Failure| format!("{label} run {f}")
@@ -505,10 +504,10 @@ fn paper_report(out: &Path) -> Result<(), String> {
     let comfort_run =
         run_scenario(&with_preset(&base, PRESET_COMFORT), true).map_err(failed("comfort"))?;
     let m = [
-        Measures::of(&passive_run, &constants)?,
-        Measures::of(&paper_run, &constants)?,
-        Measures::of(&tuned_run, &constants)?,
-        Measures::of(&comfort_run, &constants)?,
+        Measures::of(&passive_run)?,
+        Measures::of(&paper_run)?,
+        Measures::of(&tuned_run)?,
+        Measures::of(&comfort_run)?,
     ];
     let rows: Vec<_> = m.iter().map(|m| m.rows()).collect();
     // four significant digits, whatever the magnitude
@@ -594,7 +593,6 @@ fn paper_report(out: &Path) -> Result<(), String> {
 
 fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
     let base = scenario::load_named(name)?;
-    let constants = plant_constants(&base)?;
     let mut steps = steps.to_vec();
     steps.sort_by(|a, b| b.total_cmp(a));
     let mut rows: Vec<(f64, Measures, f64)> = Vec::new();
@@ -606,7 +604,7 @@ fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
         let results = run_scenario(&scenario, scenario.active)
             .map_err(|f| format!("{name}: step {step} s: {f}"))?;
         let seconds = started.elapsed().as_secs_f64();
-        rows.push((step, Measures::of(&results, &constants)?, seconds));
+        rows.push((step, Measures::of(&results)?, seconds));
     }
     let Some((_, finest, _)) = rows.last().cloned() else {
         return Err("no steps given".into());

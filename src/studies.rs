@@ -5,7 +5,7 @@
 use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{self, Algorithm, ParameterValue, Scenario};
-use crate::system::{plant_constants, run_scenario};
+use crate::system::run_scenario;
 use cosim::Results;
 
 /// The controller's `Preset` enumeration values (modelDescription/FuzzySmcController.xml).
@@ -83,7 +83,6 @@ pub fn compare_presets() -> Result<Vec<PresetComparison>, String> {
         if base.parameters.controller.contains_key("preset") {
             continue;
         }
-        let constants = plant_constants(&base)?;
         let passive = run(&base, false, "passive")?;
         let comfort = run(&with_preset(&base, PRESET_COMFORT), true, "comfort")?;
         let tuned = run(&with_preset(&base, PRESET_TUNED), true, "tuned")?;
@@ -98,9 +97,9 @@ pub fn compare_presets() -> Result<Vec<PresetComparison>, String> {
         }
         rows.push(PresetComparison {
             scenario: base.name.clone(),
-            passive: Measures::of(&passive, &constants)?,
-            comfort: Measures::of(&comfort, &constants)?,
-            tuned: Measures::of(&tuned, &constants)?,
+            passive: Measures::of(&passive)?,
+            comfort: Measures::of(&comfort)?,
+            tuned: Measures::of(&tuned)?,
             min_load_ratio,
             min_load_ratio_linear_tyre: minimum(&column(&linear, LOAD_RATIO)?),
             lift_offs: [&passive, &comfort, &tuned].map(|r| count_events(r, "tyre lift-off")),

@@ -1,7 +1,7 @@
 //! Sweeps: one scenario run over a grid (ISO 8608 class x speed x true hydraulic scale theta)
 //! on all cores, one row of measures per run.
 
-use crate::measures::{Measures, PlantConstants};
+use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{ParameterValue, Scenario};
 use crate::system::run_scenario;
@@ -59,20 +59,15 @@ fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
     s
 }
 
-fn measured(
-    scenario: &Scenario,
-    active: bool,
-    constants: &PlantConstants,
-) -> Result<Measures, String> {
+fn measured(scenario: &Scenario, active: bool) -> Result<Measures, String> {
     let results = run_scenario(scenario, active).map_err(|f| f.to_string())?;
-    Measures::of(&results, constants)
+    Measures::of(&results)
 }
 
 /// Runs the grid on `threads` threads (0: all cores); `progress` is called after each run.
 pub fn run(
     base: &Scenario,
     grid: &Grid,
-    constants: &PlantConstants,
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Outcome, String> {
@@ -92,7 +87,7 @@ pub fn run(
             .par_iter()
             .map(|&(class, speed)| {
                 let t0 = Instant::now();
-                let m = measured(&with_road(base, class, speed), false, constants);
+                let m = measured(&with_road(base, class, speed), false);
                 progress();
                 (class, speed, m, t0.elapsed().as_secs_f64())
             })
@@ -109,7 +104,7 @@ pub fn run(
                     .plant
                     .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
                 let t0 = Instant::now();
-                let m = measured(&s, true, constants);
+                let m = measured(&s, true);
                 progress();
                 (class, speed, theta, m, t0.elapsed().as_secs_f64())
             })

@@ -73,6 +73,39 @@ pub fn system_run(system: &ssp::LoadedSystem, scenario: &Scenario) -> ssp::Syste
     }
 }
 
+/// Loads every FMU (or the system) a scenario's runs would use, before any run: a missing or
+/// broken FMU is then one error, said once, before any output is written.
+pub fn check_fmus(scenario: &Scenario) -> Result<(), String> {
+    if let Some(ssp) = &scenario.fmus.system {
+        return ssp::LoadedSystem::load(ssp).map(drop);
+    }
+    let needs_defaults =
+        scenario.fmus.plant.is_none() || (scenario.active && scenario.fmus.controller.is_none());
+    let defaults = if needs_defaults {
+        Some(default_fmus()?)
+    } else {
+        None
+    };
+    let plant = scenario
+        .fmus
+        .plant
+        .clone()
+        .or_else(|| defaults.as_ref().map(|d| d.0.clone()));
+    let controller = if scenario.active {
+        scenario
+            .fmus
+            .controller
+            .clone()
+            .or_else(|| defaults.as_ref().map(|d| d.1.clone()))
+    } else {
+        None
+    };
+    for path in plant.iter().chain(controller.iter()) {
+        Fmu::load(path).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario and runs it, active
 /// (`active`) or passive.
 pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim::Failure> {
@@ -296,49 +329,5 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         stop: scenario.duration,
         step: scenario.step,
         algorithm: scenario.algorithm,
-    })
-}
-
-fn start_value(fmu: &Fmu, name: &str) -> Option<f64> {
-    fmu.description
-        .variable_by_name(name)
-        .and_then(|v| v.real.as_ref())
-        .and_then(|r| r.start)
-}
-
-/// M_s, M_u, K_t and x_b of the scenario's plant: its start values, overridden by the
-/// scenario.
-pub fn plant_constants(scenario: &Scenario) -> Result<crate::measures::PlantConstants, String> {
-    let (fmu, _system) = match (&scenario.fmus.plant, &scenario.fmus.system) {
-        (Some(p), _) => (Fmu::load(p).map_err(|e| e.to_string())?, None),
-        (None, Some(ssp)) => {
-            let system = ssp::LoadedSystem::load(ssp)?;
-            let plant = system
-                .fmu(PLANT)
-                .ok_or_else(|| format!("{}: no component '{PLANT}'", ssp.display()))?;
-            (
-                Fmu::load(&plant.path).map_err(|e| e.to_string())?,
-                Some(system),
-            )
-        }
-        (None, None) => (
-            Fmu::load(&default_fmus()?.0).map_err(|e| e.to_string())?,
-            None,
-        ),
-    };
-    let path = fmu.path.clone();
-    let value = |name: &str| -> Result<f64, String> {
-        match scenario.parameters.plant.get(name) {
-            Some(ParameterValue::Real(x)) => Ok(*x),
-            Some(ParameterValue::Integer(i)) => Ok(*i as f64),
-            _ => start_value(&fmu, name)
-                .ok_or_else(|| format!("{}: no start value for {name}", path.display())),
-        }
-    };
-    Ok(crate::measures::PlantConstants {
-        sprung_mass: value("sprung_mass")?,
-        unsprung_mass: value("unsprung_mass")?,
-        tyre_stiffness: value("tyre_stiffness")?,
-        travel_limit: value("travel_limit")?,
     })
 }

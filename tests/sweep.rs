@@ -2,7 +2,6 @@
 //! the passive run is shared by the points of a road, and theta reaches the plant.
 
 use active_suspension::sweep::{run, Grid};
-use active_suspension::system::plant_constants;
 
 #[test]
 fn parallel_sweep_equals_serial_and_theta_matters() {
@@ -13,9 +12,8 @@ fn parallel_sweep_equals_serial_and_theta_matters() {
         speeds: vec![15.0],
         thetas: vec![0.5, 2.0],
     };
-    let constants = plant_constants(&base).expect("constants");
-    let parallel = run(&base, &grid, &constants, 2, &|| {}).expect("runs");
-    let serial = run(&base, &grid, &constants, 1, &|| {}).expect("runs");
+    let parallel = run(&base, &grid, 2, &|| {}).expect("runs");
+    let serial = run(&base, &grid, 1, &|| {}).expect("runs");
     assert_eq!(parallel.rows.len(), 4);
     for (p, s) in parallel.rows.iter().zip(&serial.rows) {
         assert_eq!((p.class, p.speed, p.theta), (s.class, s.speed, s.theta));

@@ -170,6 +170,29 @@ fn wk_sections() -> [Section; 4] {
     ]
 }
 
+/// The measures of a recorded run: `samples[k]` at `times[k]`, the first point being the start
+/// (it adds nothing, as in the FMU). The recursion the FMU keeps step by step: the sample at
+/// t_k is taken with the Wk filter's output at t_k, the filter having been advanced over each
+/// step with the acceleration held from the step's start. The master's reports use this, so
+/// the FMU and the reports cannot disagree.
+pub fn over_run(times: &[f64], samples: &[Sample]) -> Accumulated {
+    let filter = WkFilter::new();
+    let mut accumulated = Accumulated::default();
+    let mut state = [0.0; WK_ORDER];
+    let mut held: Option<HeldStep> = None;
+    for k in 1..times.len().min(samples.len()) {
+        let h = times[k] - times[k - 1];
+        let step = match held.take() {
+            Some(step) if step.h == h => step,
+            _ => filter.discretise(h),
+        };
+        state = step.advance(&state, samples[k - 1].body_acceleration);
+        held = Some(step);
+        accumulated = accumulated.with(&samples[k], filter.output(&state));
+    }
+    accumulated
+}
+
 type WkMatrix = SMatrix<f64, WK_ORDER, WK_ORDER>;
 type WkVector = SVector<f64, WK_ORDER>;
 
@@ -289,6 +312,59 @@ mod tests {
             assert!(
                 (response - expected).abs() <= 1e-10 * expected,
                 "{f} Hz: {response} vs {expected}"
+            );
+        }
+    }
+
+    /// Against the Wk factors that ISO 2631-1 tabulates at one-third-octave centres (Table 3,
+    /// x 1000: 0.5 Hz 418, 1 Hz 482, 2 Hz 531, 4 Hz 967, 8 Hz 1036, 16 Hz 768, 31.5 Hz 405,
+    /// 63 Hz 186); the table is rounded and quoted at nominal frequencies, hence 2 %.
+    #[test]
+    fn wk_matches_the_standard_table() {
+        for (f, factor) in [
+            (0.5, 0.418),
+            (1.0, 0.482),
+            (2.0, 0.531),
+            (4.0, 0.967),
+            (8.0, 1.036),
+            (16.0, 0.768),
+            (31.5, 0.405),
+            (63.0, 0.186),
+        ] {
+            let g = section_product_magnitude(f);
+            assert!((g / factor - 1.0).abs() < 0.02, "{f} Hz: {g} vs {factor}");
+        }
+    }
+
+    /// A sine through the held-input filter at 1 ms: once settled, the weighted RMS over whole
+    /// periods is the amplitude / sqrt 2 times |Wk| at its frequency (within the hold's
+    /// half-step delay, which costs at most (pi f h)^2 / 2 in amplitude).
+    #[test]
+    fn a_sine_is_weighted_by_wk() {
+        let h = 1e-3;
+        for f in [2.0f64, 5.0, 10.0] {
+            // whole periods past the 0.4 Hz band limit's transient (time constant 0.56 s)
+            let settle = (8.0 * f).ceil() / f;
+            let n = ((settle + 10.0 / f) / h).round() as usize;
+            let times: Vec<f64> = (0..n).map(|k| k as f64 * h).collect();
+            let samples: Vec<Sample> = times
+                .iter()
+                .map(|t| Sample {
+                    body_acceleration: (2.0 * PI * f * t).sin(),
+                    ..Sample::default()
+                })
+                .collect();
+            let skip = (settle / h).round() as usize;
+            let whole = over_run(&times, &samples);
+            let before = over_run(&times[..=skip], &samples[..=skip]);
+            let late = ((whole.sum_sq_weighted_acceleration - before.sum_sq_weighted_acceleration)
+                / (whole.samples - before.samples) as f64)
+                .sqrt();
+            let expected = section_product_magnitude(f) / 2f64.sqrt();
+            let hold = (PI * f * h).powi(2) / 2.0 + 1e-4;
+            assert!(
+                (late / expected - 1.0).abs() < hold,
+                "{f} Hz: {late} vs {expected}"
             );
         }
     }
