@@ -2,6 +2,8 @@
 //! `cosim` engine drives), scenarios and roads, measures and reports, and the packager of our
 //! FMUs.
 
+pub mod commands;
+pub mod input_file;
 pub mod measures;
 pub mod package;
 pub mod report;

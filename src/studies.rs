@@ -49,7 +49,11 @@ fn minimum(values: &[f64]) -> f64 {
 }
 
 fn count_events(results: &Results, text: &str) -> usize {
-    results.log.iter().filter(|l| l.contains(text)).count()
+    results
+        .log
+        .iter()
+        .filter(|l| l.message.contains(text))
+        .count()
 }
 
 /// One bundled scenario under the three runs the comparison needs.

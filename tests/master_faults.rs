@@ -725,7 +725,11 @@ fn an_fmu_failing_mid_run_through_the_library() {
             .column("plant:body.position")
             .expect("body position recorded");
         assert!(body.iter().all(|x| x.is_finite()));
-        assert!(failure.results.log.iter().any(|l| l.contains("Discard")));
+        assert!(failure
+            .results
+            .log
+            .iter()
+            .any(|l| l.status == cosim::Severity::Discard));
         println!("mid-run Discard (active {active}, jacobi {jacobi}): {failure}");
     }
 }

@@ -13,10 +13,10 @@ mod master;
 pub mod simulator;
 
 pub use master::{
-    Algorithm, Component, Connection, EngineError, External, Failure, Master, Probe, Results,
-    Setup, MAX_PROPAGATION_PASSES,
+    Algorithm, Component, Connection, EngineError, External, Failure, LogEntry, Master, Probe,
+    Results, Setup, MAX_PROPAGATION_PASSES,
 };
-pub use simulator::{CallError, LogLine, Simulator};
+pub use simulator::{CallError, LogLine, Severity, Simulator};
 
 #[cfg(test)]
 mod tests;

@@ -1,7 +1,7 @@
 //! The master: fixed communication step, Gauss-Seidel or Jacobi ordering, initialisation to a
 //! fixed point, exact landing on the stop time, clean stop on failure with the results so far.
 
-use crate::simulator::{CallError, Simulator};
+use crate::simulator::{CallError, Severity, Simulator};
 use serde::{Deserialize, Serialize};
 
 /// How inputs are updated at a communication point.
@@ -63,8 +63,29 @@ pub struct Results {
     /// `time`, the externals' names, then the probes' names.
     pub columns: Vec<String>,
     pub rows: Vec<Vec<f64>>,
-    /// What the simulators logged, as `t = ... component [status/category]: message`.
-    pub log: Vec<String>,
+    /// What the simulators logged, in order.
+    pub log: Vec<LogEntry>,
+}
+
+/// One message a component logged, with the communication point it was collected at.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogEntry {
+    pub time: f64,
+    pub component: String,
+    pub status: Severity,
+    pub category: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for LogEntry {
+    /// `t = 0.5 s plant [Ok/logEvents]: message`
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "t = {} s {} [{:?}/{}]: {}",
+            self.time, self.component, self.status, self.category, self.message
+        )
+    }
 }
 
 impl Results {
@@ -297,10 +318,13 @@ impl<'a, S: Simulator> Master<'a, S> {
     fn collect_log(&mut self, t: f64, results: &mut Results) {
         for c in &mut self.components {
             for r in c.simulator.take_log() {
-                results.log.push(format!(
-                    "t = {t} s {} [{}/{}]: {}",
-                    c.name, r.status, r.category, r.message
-                ));
+                results.log.push(LogEntry {
+                    time: t,
+                    component: c.name.clone(),
+                    status: r.status,
+                    category: r.category,
+                    message: r.message,
+                });
             }
         }
     }

@@ -16,11 +16,23 @@ impl CallError {
     }
 }
 
+/// The status a message was logged with (FMI 2.0's fmi2Status).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Severity {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+    Pending,
+    /// A value outside the standard's enumeration.
+    Other(i32),
+}
+
 /// One message a simulator logged.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogLine {
-    /// The status the message was logged with, as the simulator names it (`Ok`, `Warning`, ...).
-    pub status: String,
+    pub status: Severity,
     pub category: String,
     pub message: String,
 }

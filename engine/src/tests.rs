@@ -84,7 +84,7 @@ impl Simulator for Mock {
         }
         self.state += self.input * step;
         self.log.push(LogLine {
-            status: "Ok".into(),
+            status: Severity::Ok,
             category: "logEvents".into(),
             message: format!("stepped to {}", time + step),
         });
@@ -342,7 +342,11 @@ fn every_column_is_recorded_as_it_was_at_its_time_point() {
         );
     }
     // what the simulators logged, with the time and the component
-    assert_eq!(results.log[0], "t = 0.1 s a [Ok/logEvents]: stepped to 0.1");
+    assert_eq!(
+        results.log[0].to_string(),
+        "t = 0.1 s a [Ok/logEvents]: stepped to 0.1"
+    );
+    assert_eq!(results.log[0].status, Severity::Ok);
 }
 
 #[test]

@@ -403,3 +403,71 @@ def test_measures_fmu_validates_and_measures_a_sine(tmp_path):
                f"|Wk(5 Hz)|/sqrt2 {wk_expected:.6f}")
     finally:
         fmu.freeInstance()  # after the last fmi2Reset the instance is just instantiated
+
+
+# --------------------------------------------------------------------------------------------
+# the generic SSP path: a one-FMU system of a foreign FMU
+# --------------------------------------------------------------------------------------------
+from test_master import oscillator_exact, oscillator_fmu, run_master  # noqa: E402,F401
+
+FOREIGN_SSD = """<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="Oscillator">
+  <ssd:System name="Oscillator">
+    <ssd:Connectors>
+      <ssd:Connector name="x" kind="output"><ssc:Real/></ssd:Connector>
+      <ssd:Connector name="v" kind="output"><ssc:Real/></ssd:Connector>
+    </ssd:Connectors>
+    <ssd:Elements>
+      <ssd:Component name="osc" type="application/x-fmu-sharedlibrary" source="resources/Oscillator.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="f" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="x" kind="output"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="v" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding>
+            <ssd:ParameterValues>
+              <ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="p">
+                <ssv:Parameters>
+                  <ssv:Parameter name="c"><ssv:Real value="0.4"/></ssv:Parameter>
+                </ssv:Parameters>
+              </ssv:ParameterSet>
+            </ssd:ParameterValues>
+          </ssd:ParameterBinding>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="osc" startConnector="x" endConnector="x"/>
+      <ssd:Connection startElement="osc" startConnector="v" endConnector="v"/>
+    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>
+"""
+
+
+def test_a_one_fmu_ssp_of_a_foreign_fmu_runs_through_the_generic_path(suspension, oscillator_fmu,
+                                                                      tmp_path):
+    """The C oscillator (not ours, no plant) as the only component of an SSP: the master runs
+    it through the same SSP reader and engine as our system, records its outputs and the
+    system outputs, and reports no suspension measures. x(t) against the exact solution of
+    m x'' + c x' + k x = 0 from x0 = 1 (the unconnected force input stays at its start 0; c
+    comes from the SSD's parameter binding)."""
+    ssp = tmp_path / "Oscillator.ssp"
+    with zipfile.ZipFile(ssp, "w") as z:
+        z.writestr("SystemStructure.ssd", FOREIGN_SSD)
+        z.write(oscillator_fmu, "resources/Oscillator.fmu")
+    res = run_master(suspension, ["run", str(ssp), "--out", str(tmp_path / "out")], tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "no component 'plant'" in res.stdout, res.stdout
+    out = read_csv(tmp_path / "out" / "Oscillator" / "active.csv")
+    assert not (tmp_path / "out" / "Oscillator" / "passive.csv").exists()
+    exact = oscillator_exact(out["time"], 1.0, 0.4, 39.47841760435743, 1.0, 0.0)
+    for column in ("osc:x", "x"):
+        err = float(np.max(np.abs(out[column] - exact)))
+        assert err < 1e-9, (column, err)
+    assert np.array_equal(out["osc:v"], out["v"])
+    # the paper-bump scenario the run takes its duration and step from: 10 s at 1 ms
+    assert len(out["time"]) == 10001 and out["time"][-1] == 10.0
+    report(f"foreign one-FMU SSP: {len(out['time'])} rows, max |x - exact| = {err:.2e} m")
