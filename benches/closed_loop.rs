@@ -1,4 +1,4 @@
-//! paper-bump closed loop (10 s, 1 ms, tuned), two ways in one process:
+//! paper-bump closed loop (10 s, 1 ms, the default comfort controller), two ways in one process:
 //! - direct: the two models called in-process through their `Model` trait, no FMI boundary;
 //! - master: the Rust master on the packaged FMUs (dlopen, C ABI, logging shim).
 //!

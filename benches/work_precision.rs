@@ -3,7 +3,7 @@
 //! the model called in-process (no FMI boundary, so the time is the integrator's):
 //! - passive paper-bump;
 //! - active open loop, u = 5 sin(2 pi 1.5 t) mA (the accuracy tests' case);
-//! - closed loop on paper-bump with the tuned controller (the README's run).
+//! - closed loop on paper-bump with the default (comfort) controller (the README's run).
 //!
 //! Error: against the same model at rtol 1e-12, below the offered range (the independent
 //! scipy comparison of the method is in tests/python/test_plant_fmpy.py). Wall time: best of
@@ -35,7 +35,7 @@ impl Case {
         match self {
             Case::PassiveBump => "passive paper-bump",
             Case::OpenLoop => "active open loop, 5 sin(2 pi 1.5 t) mA",
-            Case::ClosedLoop => "closed loop paper-bump, tuned controller",
+            Case::ClosedLoop => "closed loop paper-bump, comfort controller",
         }
     }
 }

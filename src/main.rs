@@ -62,7 +62,7 @@ enum Command {
         out: PathBuf,
     },
     /// The paper reproduction: paper-bump with the passive plant, the paper's controller
-    /// design and the tuned one; writes <out>/figure.png and <out>/measures.md
+    /// design, the tuned one and comfort (the default); writes <out>/figure.png and <out>/measures.md
     PaperReport {
         #[arg(long, default_value = "docs/paper-report")]
         out: PathBuf,
