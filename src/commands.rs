@@ -190,23 +190,30 @@ pub fn run(
     }
 }
 
-/// The final values of a run's system-level outputs (columns not named component:variable),
-/// as an SSP system's measures component reports them.
+/// The final values of a run's system-level outputs (the columns named by a plain identifier,
+/// as SSP system connectors are; component outputs are `component:variable`, the road
+/// `road.elevation`), as an SSP system's measures component reports them.
 fn system_outputs(results: &Results) -> Option<String> {
     let last = results.rows.last()?;
     let rows: Vec<String> = results
         .columns
         .iter()
         .zip(last)
-        .filter(|(c, _)| *c != "time" && !c.contains(':'))
-        .map(|(c, v)| format!("  {c:<32} {v:>14.6e}\n"))
+        .filter(|(c, _)| *c != "time" && ssp::is_plain_identifier(c))
+        .map(|(c, v)| match v {
+            cosim::Value::Real(x) => format!("  {c:<32} {x:>14.6e}\n"),
+            other => format!("  {c:<32} {:>14}\n", other.to_string()),
+        })
         .collect();
     if rows.is_empty() {
         return None;
     }
+    let time = last
+        .first()
+        .and_then(cosim::Value::as_f64)
+        .unwrap_or_default();
     Some(format!(
-        "system outputs at t = {} s:\n{}",
-        last[0],
+        "system outputs at t = {time} s:\n{}",
         rows.concat()
     ))
 }
@@ -510,11 +517,14 @@ pub fn simulate(
         .description
         .variables()
         .iter()
-        .filter(|v| v.causality == Causality::Output && v.kind() == Some(ValueKind::Real))
-        .map(|v| Probe {
-            component: 0,
-            value_reference: v.value_reference,
-            name: v.name.clone(),
+        .filter(|v| v.causality == Causality::Output)
+        .filter_map(|v| {
+            Some(Probe {
+                component: 0,
+                value_reference: v.value_reference,
+                kind: fmi2_import::wiring::kind_of(v.kind())?,
+                name: v.name.clone(),
+            })
         })
         .collect();
     let mut master = Master {

@@ -5,9 +5,9 @@ use crate::package::fmu_path;
 use crate::road::Road;
 use crate::scenario::{Scenario, DEFAULT_RECORD};
 use cosim::{Component, Connection, External, Master, Probe, Results, Setup};
-use fmi2_description::{Causality, ModelDescription, ValueKind};
+use fmi2_description::{Causality, ModelDescription};
 use fmi2_import::wiring::{
-    feeds_through, instantiate_for_run, same_name_links, set_parameters, variable_ref,
+    feeds_through, instantiate_for_run, kind_of, same_name_links, set_parameters, variable_ref,
     ParameterValue,
 };
 use fmi2_import::Fmu;
@@ -197,13 +197,14 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         ) else {
             continue;
         };
-        // the master connects Real variables
-        if source.kind() != Some(ValueKind::Real) {
+        // the same-name rule matched the types already
+        let Some(kind) = kind_of(source.kind()) else {
             continue;
-        }
+        };
         connections.push(Connection {
             from: (link.from, source.value_reference),
             to: (link.to, target.value_reference),
+            kind,
             feedthrough: feeds_through(fmus[link.from], &link.name),
             label: format!(
                 "{}:{} -> {}:{}",
@@ -228,11 +229,19 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
             }
             return Err(fail(from.err().or(to.err()).unwrap_or_default()));
         };
+        if from.2 != to.2 {
+            return Err(fail(format!(
+                "{ctx}: {} is {:?} and {} is {:?}; a connection joins variables of one type",
+                c.from, from.2, c.to, to.2
+            )));
+        }
+        let (from, to, kind) = ((from.0, from.1), (to.0, to.1), from.2);
         connections.retain(|existing| existing.to != to);
         let output = c.from.split_once(':').map(|p| p.1).unwrap_or_default();
         connections.push(Connection {
             from,
             to,
+            kind,
             feedthrough: feeds_through(fmus[from.0], output),
             label: format!("{} -> {}", c.from, c.to),
         });
@@ -292,11 +301,12 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         if probes.iter().any(|p: &Probe| p.name == qualified) {
             continue;
         }
-        let (component, value_reference) =
+        let (component, value_reference, kind) =
             variable_ref(&fmus, &names, &qualified, Causality::Output, &ctx).map_err(fail)?;
         probes.push(Probe {
             component,
             value_reference,
+            kind,
             name: qualified,
         });
     }
@@ -309,11 +319,12 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
             continue;
         }
         let ctx = format!("measure input {i}");
-        let (component, value_reference) =
+        let (component, value_reference, kind) =
             variable_ref(&fmus, &names, qualified, Causality::Output, &ctx).map_err(fail)?;
         probes.push(Probe {
             component,
             value_reference,
+            kind,
             name: qualified.to_string(),
         });
     }

@@ -29,8 +29,8 @@ fn fingerprint(results: &Results, columns: &[String]) -> u64 {
         results
             .rows
             .iter()
-            .flat_map(|row| index.iter().map(move |&i| row[i]))
-            .flat_map(|v| v.to_le_bytes()),
+            .flat_map(|row| index.iter().map(move |&i| &row[i]))
+            .flat_map(|v| v.as_f64().expect("a numeric column").to_le_bytes()),
     )
 }
 

@@ -719,7 +719,13 @@ fn an_fmu_failing_mid_run_through_the_library() {
             failure.error
         );
         assert_eq!(failure.results.rows.len(), 501);
-        assert_eq!(failure.results.rows.last().map(|r| r[0]), Some(0.5));
+        assert_eq!(
+            failure
+                .results
+                .column("time")
+                .and_then(|t| t.last().copied()),
+            Some(0.5)
+        );
         let body = failure
             .results
             .column("plant:body.position")

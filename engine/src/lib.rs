@@ -16,7 +16,7 @@ pub use master::{
     Algorithm, Component, Connection, EngineError, External, Failure, LogEntry, Master, Probe,
     Results, Setup, MAX_PROPAGATION_PASSES,
 };
-pub use simulator::{CallError, LogLine, Severity, Simulator};
+pub use simulator::{CallError, Kind, LogLine, Severity, Simulator, Value};
 
 #[cfg(test)]
 mod tests;

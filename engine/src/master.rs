@@ -1,7 +1,7 @@
 //! The master: fixed communication step, Gauss-Seidel or Jacobi ordering, initialisation to a
 //! fixed point, exact landing on the stop time, clean stop on failure with the results so far.
 
-use crate::simulator::{CallError, Severity, Simulator};
+use crate::simulator::{CallError, Kind, Severity, Simulator, Value};
 use serde::{Deserialize, Serialize};
 
 /// How inputs are updated at a communication point.
@@ -22,11 +22,12 @@ pub struct Component<S> {
     pub simulator: S,
 }
 
-/// A Real output of one component feeding a Real input of another.
+/// An output of one component feeding an input of the same type of another.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Connection {
     pub from: (usize, u32),
     pub to: (usize, u32),
+    pub kind: Kind,
     /// Whether the output depends directly on its component's inputs; such a source's inputs
     /// are updated before it is read.
     pub feedthrough: bool,
@@ -34,7 +35,7 @@ pub struct Connection {
     pub label: String,
 }
 
-/// An input driven by a function of time.
+/// A Real input driven by a function of time.
 pub struct External<'a> {
     pub to: (usize, u32),
     pub signal: Box<dyn Fn(f64) -> f64 + 'a>,
@@ -46,6 +47,7 @@ pub struct External<'a> {
 pub struct Probe {
     pub component: usize,
     pub value_reference: u32,
+    pub kind: Kind,
     pub name: String,
 }
 
@@ -62,7 +64,8 @@ pub struct Setup {
 pub struct Results {
     /// `time`, the externals' names, then the probes' names.
     pub columns: Vec<String>,
-    pub rows: Vec<Vec<f64>>,
+    /// One value per column: time and the externals are Real, each probe of its own type.
+    pub rows: Vec<Vec<Value>>,
     /// What the simulators logged, in order.
     pub log: Vec<LogEntry>,
 }
@@ -89,16 +92,23 @@ impl std::fmt::Display for LogEntry {
 }
 
 impl Results {
+    /// A numeric column (Real, Integer, or Boolean as 1 and 0); none for a String column.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.columns.iter().position(|c| c == name)?;
-        Some(self.rows.iter().map(|r| r[i]).collect())
+        self.rows.iter().map(|r| r[i].as_f64()).collect()
+    }
+
+    /// Every value of a column, of its own type.
+    pub fn values(&self, name: &str) -> Option<Vec<Value>> {
+        let i = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[i].clone()).collect())
     }
 
     pub fn to_csv(&self) -> String {
         let mut out = self.columns.join(",");
         out.push('\n');
         for row in &self.rows {
-            let cells: Vec<String> = row.iter().map(|v| format!("{v:?}")).collect();
+            let cells: Vec<String> = row.iter().map(Value::to_string).collect();
             out.push_str(&cells.join(","));
             out.push('\n');
         }
@@ -148,6 +158,9 @@ impl std::fmt::Display for Failure {
 
 impl std::error::Error for Failure {}
 
+/// The order in which a component's variables of each type are read and set.
+const KINDS: [Kind; 4] = [Kind::Real, Kind::Integer, Kind::Boolean, Kind::String];
+
 /// Most passes a fixed point may take before the loop counts as algebraic.
 pub const MAX_PROPAGATION_PASSES: usize = 50;
 
@@ -169,25 +182,100 @@ fn call<T>(
 }
 
 impl<'a, S: Simulator> Master<'a, S> {
-    /// One get_real per call, every value checked finite.
-    fn get_many(&mut self, c: usize, vrs: &[u32]) -> Result<Vec<f64>, EngineError> {
-        let mut values = vec![0.0; vrs.len()];
+    /// One get call of the given type, every Real checked finite.
+    fn get_many(&mut self, c: usize, kind: Kind, vrs: &[u32]) -> Result<Vec<Value>, EngineError> {
         let component = &mut self.components[c];
-        let got = component.simulator.get_real(vrs, &mut values);
-        call(component, got)?;
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(EngineError::NonFinite {
+        let sim = &mut component.simulator;
+        let got: Result<Vec<Value>, CallError> = match kind {
+            Kind::Real => {
+                let mut v = vec![0.0; vrs.len()];
+                sim.get_real(vrs, &mut v)
+                    .map(|()| v.into_iter().map(Value::Real).collect())
+            }
+            Kind::Integer => {
+                let mut v = vec![0; vrs.len()];
+                sim.get_integer(vrs, &mut v)
+                    .map(|()| v.into_iter().map(Value::Integer).collect())
+            }
+            Kind::Boolean => {
+                let mut v = vec![false; vrs.len()];
+                sim.get_boolean(vrs, &mut v)
+                    .map(|()| v.into_iter().map(Value::Boolean).collect())
+            }
+            Kind::String => sim
+                .get_string(vrs)
+                .map(|v| v.into_iter().map(Value::String).collect()),
+        };
+        let values = call(component, got)?;
+        if values.len() != vrs.len() {
+            return Err(EngineError::Call {
                 component: component.name.clone(),
-                value_reference: vrs[i],
-                value: values[i],
+                source: CallError::new(format!(
+                    "{} values returned for {} value references",
+                    values.len(),
+                    vrs.len()
+                )),
             });
+        }
+        for (vr, v) in vrs.iter().zip(&values) {
+            if let Value::Real(x) = v {
+                if !x.is_finite() {
+                    return Err(EngineError::NonFinite {
+                        component: component.name.clone(),
+                        value_reference: *vr,
+                        value: *x,
+                    });
+                }
+            }
         }
         Ok(values)
     }
 
-    fn set_many(&mut self, c: usize, vrs: &[u32], values: &[f64]) -> Result<(), EngineError> {
+    /// One set call of the given type; every value must be of it.
+    fn set_many(
+        &mut self,
+        c: usize,
+        kind: Kind,
+        vrs: &[u32],
+        values: &[Value],
+    ) -> Result<(), EngineError> {
         let component = &mut self.components[c];
-        let set = component.simulator.set_real(vrs, values);
+        let sim = &mut component.simulator;
+        let mistyped = || CallError::new(format!("a value to set is not {kind:?}"));
+        let set = match kind {
+            Kind::Real => values
+                .iter()
+                .map(|v| match v {
+                    Value::Real(x) => Ok(*x),
+                    _ => Err(mistyped()),
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .and_then(|v| sim.set_real(vrs, &v)),
+            Kind::Integer => values
+                .iter()
+                .map(|v| match v {
+                    Value::Integer(i) => Ok(*i),
+                    _ => Err(mistyped()),
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .and_then(|v| sim.set_integer(vrs, &v)),
+            Kind::Boolean => values
+                .iter()
+                .map(|v| match v {
+                    Value::Boolean(b) => Ok(*b),
+                    _ => Err(mistyped()),
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .and_then(|v| sim.set_boolean(vrs, &v)),
+            Kind::String => values
+                .iter()
+                .map(|v| match v {
+                    Value::String(s) => Ok(s.clone()),
+                    _ => Err(mistyped()),
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .and_then(|v| sim.set_string(vrs, &v)),
+        };
         call(component, set)
     }
 
@@ -195,7 +283,7 @@ impl<'a, S: Simulator> Master<'a, S> {
         for i in 0..self.externals.len() {
             let value = (self.externals[i].signal)(t);
             let (c, vr) = self.externals[i].to;
-            self.set_many(c, &[vr], &[value])?;
+            self.set_many(c, Kind::Real, &[vr], &[Value::Real(value)])?;
         }
         Ok(())
     }
@@ -233,48 +321,58 @@ impl<'a, S: Simulator> Master<'a, S> {
             .collect()
     }
 
-    /// The current values of the given connections' sources, one call per source component.
-    fn read_sources(&mut self, connections: &[usize]) -> Result<Vec<f64>, EngineError> {
-        let mut values = vec![0.0; connections.len()];
+    /// The current values of the given connections' sources, one call per source component
+    /// and type.
+    fn read_sources(&mut self, connections: &[usize]) -> Result<Vec<Value>, EngineError> {
+        let mut values = vec![Value::Real(0.0); connections.len()];
         for source in 0..self.components.len() {
-            let picked: Vec<usize> = (0..connections.len())
-                .filter(|&k| self.connections[connections[k]].from.0 == source)
-                .collect();
-            if picked.is_empty() {
-                continue;
-            }
-            let vrs: Vec<u32> = picked
-                .iter()
-                .map(|&k| self.connections[connections[k]].from.1)
-                .collect();
-            for (k, v) in picked.into_iter().zip(self.get_many(source, &vrs)?) {
-                values[k] = v;
+            for kind in KINDS {
+                let picked: Vec<usize> = (0..connections.len())
+                    .filter(|&k| {
+                        let c = &self.connections[connections[k]];
+                        c.from.0 == source && c.kind == kind
+                    })
+                    .collect();
+                if picked.is_empty() {
+                    continue;
+                }
+                let vrs: Vec<u32> = picked
+                    .iter()
+                    .map(|&k| self.connections[connections[k]].from.1)
+                    .collect();
+                for (k, v) in picked.into_iter().zip(self.get_many(source, kind, &vrs)?) {
+                    values[k] = v;
+                }
             }
         }
         Ok(values)
     }
 
-    /// Sets the connections whose value changed, one call per receiver.
+    /// Sets the connections whose value changed, one call per receiver and type.
     fn write_inputs(
         &mut self,
         receiver: usize,
         connections: &[usize],
-        values: &[f64],
-        last: &mut [Option<f64>],
+        values: &[Value],
+        last: &mut [Option<Value>],
     ) -> Result<bool, EngineError> {
-        let mut vrs = Vec::new();
-        let mut changed = Vec::new();
-        for (&i, &value) in connections.iter().zip(values) {
-            if last[i] != Some(value) {
-                vrs.push(self.connections[i].to.1);
-                changed.push(value);
-                last[i] = Some(value);
+        let mut any = false;
+        for kind in KINDS {
+            let mut vrs = Vec::new();
+            let mut changed = Vec::new();
+            for (&i, value) in connections.iter().zip(values) {
+                if self.connections[i].kind == kind && last[i].as_ref() != Some(value) {
+                    vrs.push(self.connections[i].to.1);
+                    changed.push(value.clone());
+                    last[i] = Some(value.clone());
+                }
+            }
+            if !vrs.is_empty() {
+                self.set_many(receiver, kind, &vrs, &changed)?;
+                any = true;
             }
         }
-        if !vrs.is_empty() {
-            self.set_many(receiver, &vrs, &changed)?;
-        }
-        Ok(!vrs.is_empty())
+        Ok(any)
     }
 
     /// Gauss-Seidel: inputs updated receiver by receiver (in [`Self::schedule`] order) from
@@ -282,7 +380,7 @@ impl<'a, S: Simulator> Master<'a, S> {
     fn propagate_to_fixed_point(
         &mut self,
         schedule: &[(usize, Vec<usize>)],
-        last: &mut [Option<f64>],
+        last: &mut [Option<Value>],
     ) -> Result<usize, EngineError> {
         for pass in 1..=MAX_PROPAGATION_PASSES {
             let mut changed = false;
@@ -303,12 +401,12 @@ impl<'a, S: Simulator> Master<'a, S> {
     fn propagate_once(
         &mut self,
         schedule: &[(usize, Vec<usize>)],
-        last: &mut [Option<f64>],
+        last: &mut [Option<Value>],
     ) -> Result<(), EngineError> {
         let all: Vec<usize> = (0..self.connections.len()).collect();
         let values = self.read_sources(&all)?;
         for (receiver, incoming) in schedule {
-            let mine: Vec<f64> = incoming.iter().map(|&i| values[i]).collect();
+            let mine: Vec<Value> = incoming.iter().map(|&i| values[i].clone()).collect();
             self.write_inputs(*receiver, incoming, &mine, last)?;
         }
         Ok(())
@@ -331,24 +429,26 @@ impl<'a, S: Simulator> Master<'a, S> {
 
     fn record(&mut self, t: f64, results: &mut Results) -> Result<(), EngineError> {
         let mut row = Vec::with_capacity(1 + self.externals.len() + self.probes.len());
-        row.push(t);
+        row.push(Value::Real(t));
         for e in &self.externals {
-            row.push((e.signal)(t));
+            row.push(Value::Real((e.signal)(t)));
         }
-        let mut values = vec![0.0; self.probes.len()];
+        let mut values = vec![Value::Real(0.0); self.probes.len()];
         for c in 0..self.components.len() {
-            let picked: Vec<usize> = (0..self.probes.len())
-                .filter(|&i| self.probes[i].component == c)
-                .collect();
-            if picked.is_empty() {
-                continue;
-            }
-            let vrs: Vec<u32> = picked
-                .iter()
-                .map(|&i| self.probes[i].value_reference)
-                .collect();
-            for (i, v) in picked.into_iter().zip(self.get_many(c, &vrs)?) {
-                values[i] = v;
+            for kind in KINDS {
+                let picked: Vec<usize> = (0..self.probes.len())
+                    .filter(|&i| self.probes[i].component == c && self.probes[i].kind == kind)
+                    .collect();
+                if picked.is_empty() {
+                    continue;
+                }
+                let vrs: Vec<u32> = picked
+                    .iter()
+                    .map(|&i| self.probes[i].value_reference)
+                    .collect();
+                for (i, v) in picked.into_iter().zip(self.get_many(c, kind, &vrs)?) {
+                    values[i] = v;
+                }
             }
         }
         row.extend(values);

@@ -16,6 +16,61 @@ impl CallError {
     }
 }
 
+/// The four FMI 2.0 value types (an Enumeration travels as an Integer).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Kind {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// One value of one of the four types.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    pub fn kind(&self) -> Kind {
+        match self {
+            Value::Real(_) => Kind::Real,
+            Value::Integer(_) => Kind::Integer,
+            Value::Boolean(_) => Kind::Boolean,
+            Value::String(_) => Kind::String,
+        }
+    }
+
+    /// The value as a number: Integers exactly, Booleans as 1 and 0; a String is none.
+    pub fn as_f64(&self) -> Option<f64> {
+        match self {
+            Value::Real(x) => Some(*x),
+            Value::Integer(i) => Some(f64::from(*i)),
+            Value::Boolean(b) => Some(if *b { 1.0 } else { 0.0 }),
+            Value::String(_) => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Value {
+    /// As a CSV cell: Reals in their shortest exact form, Booleans as 1 and 0, Strings quoted.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x:?}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Boolean(b) => write!(f, "{}", u8::from(*b)),
+            Value::String(s) => write!(f, "\"{}\"", s.replace('"', "\"\"")),
+        }
+    }
+}
+
+fn unsupported(kind: &str) -> CallError {
+    CallError::new(format!("this simulator has no {kind} variables"))
+}
+
 /// The status a message was logged with (FMI 2.0's fmi2Status).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Severity {
@@ -45,6 +100,40 @@ pub trait Simulator {
     fn exit_initialization_mode(&mut self) -> Result<(), CallError>;
     fn get_real(&mut self, value_references: &[u32], values: &mut [f64]) -> Result<(), CallError>;
     fn set_real(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), CallError>;
+    fn get_integer(
+        &mut self,
+        _value_references: &[u32],
+        _values: &mut [i32],
+    ) -> Result<(), CallError> {
+        Err(unsupported("Integer"))
+    }
+    fn set_integer(&mut self, _value_references: &[u32], _values: &[i32]) -> Result<(), CallError> {
+        Err(unsupported("Integer"))
+    }
+    fn get_boolean(
+        &mut self,
+        _value_references: &[u32],
+        _values: &mut [bool],
+    ) -> Result<(), CallError> {
+        Err(unsupported("Boolean"))
+    }
+    fn set_boolean(
+        &mut self,
+        _value_references: &[u32],
+        _values: &[bool],
+    ) -> Result<(), CallError> {
+        Err(unsupported("Boolean"))
+    }
+    fn get_string(&mut self, _value_references: &[u32]) -> Result<Vec<String>, CallError> {
+        Err(unsupported("String"))
+    }
+    fn set_string(
+        &mut self,
+        _value_references: &[u32],
+        _values: &[String],
+    ) -> Result<(), CallError> {
+        Err(unsupported("String"))
+    }
     /// Advances from `time` by `step`.
     fn do_step(&mut self, time: f64, step: f64) -> Result<(), CallError>;
     fn terminate(&mut self) -> Result<(), CallError>;

@@ -12,6 +12,10 @@ struct Mock {
     name: &'static str,
     input: f64,
     state: f64,
+    steps: i32,
+    count_in: i32,
+    flag_in: bool,
+    text_in: String,
     output: fn(f64, f64) -> f64,
     journal: Journal,
     fail_from: Option<f64>,
@@ -21,6 +25,14 @@ struct Mock {
 const U: u32 = 0;
 const STATE: u32 = 100;
 const FEEDTHROUGH: u32 = 101;
+/// Integer: steps taken (output) and an Integer input; Boolean: input u > 0 (output, feeds
+/// through) and a Boolean input; String: "name:steps" (output) and a String input.
+const STEPS: u32 = 200;
+const COUNT_IN: u32 = 201;
+const POSITIVE: u32 = 300;
+const FLAG_IN: u32 = 301;
+const LABEL: u32 = 400;
+const TEXT_IN: u32 = 401;
 
 impl Mock {
     fn new(name: &'static str, output: fn(f64, f64) -> f64, journal: &Journal) -> Self {
@@ -28,6 +40,10 @@ impl Mock {
             name,
             input: 0.0,
             state: 0.0,
+            steps: 0,
+            count_in: 0,
+            flag_in: false,
+            text_in: String::new(),
             output,
             journal: journal.clone(),
             fail_from: None,
@@ -83,11 +99,69 @@ impl Simulator for Mock {
             return Err(CallError::new(format!("cannot step at {time}")));
         }
         self.state += self.input * step;
+        self.steps += 1;
         self.log.push(LogLine {
             status: Severity::Ok,
             category: "logEvents".into(),
             message: format!("stepped to {}", time + step),
         });
+        Ok(())
+    }
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), CallError> {
+        for (vr, v) in vrs.iter().zip(values.iter_mut()) {
+            *v = match *vr {
+                STEPS => self.steps,
+                COUNT_IN => self.count_in,
+                other => return Err(CallError::new(format!("no Integer {other}"))),
+            };
+        }
+        Ok(())
+    }
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), CallError> {
+        for (vr, v) in vrs.iter().zip(values) {
+            match *vr {
+                COUNT_IN => self.count_in = *v,
+                other => return Err(CallError::new(format!("{other} is not an Integer input"))),
+            }
+        }
+        self.note(format!("set integer {values:?}"));
+        Ok(())
+    }
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), CallError> {
+        for (vr, v) in vrs.iter().zip(values.iter_mut()) {
+            *v = match *vr {
+                POSITIVE => self.input > 0.0,
+                FLAG_IN => self.flag_in,
+                other => return Err(CallError::new(format!("no Boolean {other}"))),
+            };
+        }
+        Ok(())
+    }
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), CallError> {
+        for (vr, v) in vrs.iter().zip(values) {
+            match *vr {
+                FLAG_IN => self.flag_in = *v,
+                other => return Err(CallError::new(format!("{other} is not a Boolean input"))),
+            }
+        }
+        Ok(())
+    }
+    fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, CallError> {
+        vrs.iter()
+            .map(|vr| match *vr {
+                LABEL => Ok(format!("{}:{}", self.name, self.steps)),
+                TEXT_IN => Ok(self.text_in.clone()),
+                other => Err(CallError::new(format!("no String {other}"))),
+            })
+            .collect()
+    }
+    fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<(), CallError> {
+        for (vr, v) in vrs.iter().zip(values) {
+            match *vr {
+                TEXT_IN => self.text_in = v.clone(),
+                other => return Err(CallError::new(format!("{other} is not a String input"))),
+            }
+        }
         Ok(())
     }
     fn terminate(&mut self) -> Result<(), CallError> {
@@ -100,18 +174,28 @@ impl Simulator for Mock {
 }
 
 fn link(from: (usize, u32), to: (usize, u32), feedthrough: bool) -> Connection {
+    typed_link(from, to, feedthrough, Kind::Real)
+}
+
+fn typed_link(from: (usize, u32), to: (usize, u32), feedthrough: bool, kind: Kind) -> Connection {
     Connection {
         from,
         to,
+        kind,
         feedthrough,
         label: format!("{from:?} -> {to:?}"),
     }
 }
 
 fn probe(component: usize, value_reference: u32, name: &str) -> Probe {
+    typed_probe(component, value_reference, Kind::Real, name)
+}
+
+fn typed_probe(component: usize, value_reference: u32, kind: Kind, name: &str) -> Probe {
     Probe {
         component,
         value_reference,
+        kind,
         name: name.into(),
     }
 }
@@ -170,7 +254,8 @@ fn a_feedthrough_source_gets_its_inputs_before_it_is_read() {
         .run(&setup(0.1, 0.1, Algorithm::GaussSeidel))
         .expect("runs");
     // at t = 0: y.u = z.state = 1.5 and x.u = 2 * 1.5, in one pass
-    assert_eq!(results.rows[0], vec![0.0, 3.0, 1.5]);
+    assert_eq!(results.column("x.u"), Some(vec![3.0, 3.0]));
+    assert_eq!(results.column("y.u"), Some(vec![1.5, 1.5]));
     assert!(position(&j, "y set [1.5]") < position(&j, "x set [3.0]"));
 }
 
@@ -193,7 +278,8 @@ fn initialisation_iterates_to_the_fixed_point_of_a_loop() {
     let results = m
         .run(&setup(0.2, 0.1, Algorithm::GaussSeidel))
         .expect("a settling loop runs");
-    assert_eq!(results.rows[0], vec![0.0, 1.0, 1.0]);
+    assert_eq!(results.column("a.u").map(|c| c[0]), Some(1.0));
+    assert_eq!(results.column("b.u").map(|c| c[0]), Some(1.0));
     let sets_before_exit = j.borrow()[..position(&j, "a exit")]
         .iter()
         .filter(|e| e.starts_with("b set ["))
@@ -236,7 +322,7 @@ fn the_last_step_lands_exactly_on_the_stop_time() {
     let results = m
         .run(&setup(1.0, 0.3, Algorithm::GaussSeidel))
         .expect("runs");
-    let times: Vec<f64> = results.rows.iter().map(|r| r[0]).collect();
+    let times = results.column("time").expect("time");
     assert_eq!(times, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
     let steps: Vec<String> = j
         .borrow()
@@ -255,11 +341,12 @@ fn the_last_step_lands_exactly_on_the_stop_time() {
     // 0.1 s steps over 1 s: 11 points, t_k = k 0.1 exactly as computed from k
     let mut m = master(vec![Mock::new("a", |_, s| s, &j)], Vec::new());
     let results = m.run(&setup(1.0, 0.1, Algorithm::Jacobi)).expect("runs");
-    assert_eq!(results.rows.len(), 11);
-    for (k, row) in results.rows.iter().enumerate().take(10) {
-        assert_eq!(row[0], k as f64 * 0.1);
+    let times = results.column("time").expect("time");
+    assert_eq!(times.len(), 11);
+    for (k, t) in times.iter().enumerate().take(10) {
+        assert_eq!(*t, k as f64 * 0.1);
     }
-    assert_eq!(results.rows[10][0], 1.0);
+    assert_eq!(times[10], 1.0);
 }
 
 #[test]
@@ -290,10 +377,11 @@ fn a_failed_step_stops_the_run_and_keeps_what_was_recorded() {
         "stopped at t = 0.5 s: a: cannot step at 0.5"
     );
     // points 0 .. 0.5 were recorded, the state integrating the drive of 2
-    assert_eq!(failure.results.rows.len(), 6);
-    let last = &failure.results.rows[5];
-    assert_eq!(last[0], 0.5);
-    assert!((last[2] - 1.0).abs() < 1e-12, "{last:?}");
+    let times = failure.results.column("time").expect("time");
+    let state = failure.results.column("a.state").expect("state");
+    assert_eq!(times.len(), 6);
+    assert_eq!(times[5], 0.5);
+    assert!((state[5] - 1.0).abs() < 1e-12, "{state:?}");
     // the log of the steps that succeeded is kept
     assert_eq!(failure.results.log.len(), 5);
     assert!(!j.borrow().iter().any(|e| e == "a terminate"));
@@ -328,7 +416,12 @@ fn every_column_is_recorded_as_it_was_at_its_time_point() {
     );
     // a.state(t_k) = sum of 10 t_i 0.1 over i < k: 0, 0, 0.1, 0.3
     let expected_state = [0.0, 0.0, 0.1, 0.30000000000000004];
-    for (k, row) in results.rows.iter().enumerate() {
+    let rows: Vec<Vec<f64>> = results
+        .rows
+        .iter()
+        .map(|r| r.iter().map(|v| v.as_f64().expect("numeric")).collect())
+        .collect();
+    for (k, row) in rows.iter().enumerate() {
         // t_k = k h, and the last point is the stop time itself
         let t = if k == 3 { 0.3 } else { k as f64 * 0.1 };
         assert_eq!(row[0], t);
@@ -400,4 +493,62 @@ fn non_finite_outputs_and_bad_setups_are_refused() {
         .run(&setup(1.0, 0.0, Algorithm::GaussSeidel))
         .expect_err("no step");
     assert!(matches!(*failure.error, EngineError::InvalidSetup { .. }));
+}
+
+#[test]
+fn connections_and_recording_of_every_type() {
+    // a's Integer step count, Boolean "u > 0" (feeds through) and String label feed b's
+    // inputs of the same types; both are recorded of their own type.
+    let j = Journal::default();
+    let mut m = master(
+        vec![Mock::new("a", |u, _| u, &j), Mock::new("b", |u, _| u, &j)],
+        vec![
+            typed_link((0, STEPS), (1, COUNT_IN), false, Kind::Integer),
+            typed_link((0, POSITIVE), (1, FLAG_IN), true, Kind::Boolean),
+            typed_link((0, LABEL), (1, TEXT_IN), false, Kind::String),
+        ],
+    );
+    m.externals = vec![External {
+        to: (0, U),
+        signal: Box::new(|t| if t < 0.15 { -1.0 } else { 1.0 }),
+        name: "u".into(),
+    }];
+    m.probes = vec![
+        typed_probe(1, COUNT_IN, Kind::Integer, "b.count"),
+        typed_probe(1, FLAG_IN, Kind::Boolean, "b.flag"),
+        typed_probe(1, TEXT_IN, Kind::String, "b.text"),
+        typed_probe(0, STEPS, Kind::Integer, "a.steps"),
+    ];
+    let results = m
+        .run(&setup(0.3, 0.1, Algorithm::GaussSeidel))
+        .expect("runs");
+    assert_eq!(
+        results.values("b.count"),
+        Some((0..4).map(Value::Integer).collect())
+    );
+    assert_eq!(
+        results.values("b.flag"),
+        Some([false, false, true, true].map(Value::Boolean).to_vec())
+    );
+    assert_eq!(
+        results.values("b.text"),
+        Some((0..4).map(|k| Value::String(format!("a:{k}"))).collect())
+    );
+    // numeric views and the CSV keep every type
+    assert_eq!(results.column("b.flag"), Some(vec![0.0, 0.0, 1.0, 1.0]));
+    assert_eq!(results.column("b.text"), None);
+    let csv = results.to_csv();
+    assert_eq!(
+        csv.lines().next(),
+        Some("time,u,b.count,b.flag,b.text,a.steps")
+    );
+    assert_eq!(csv.lines().nth(1), Some("0.0,-1.0,0,0,\"a:0\",0"), "{csv}");
+    assert_eq!(csv.lines().nth(4), Some("0.3,1.0,3,1,\"a:3\",3"), "{csv}");
+    // one set call per type and receiver: an unchanged value is not set again
+    let integer_sets = j
+        .borrow()
+        .iter()
+        .filter(|e| e.starts_with("b set integer"))
+        .count();
+    assert_eq!(integer_sets, 4);
 }

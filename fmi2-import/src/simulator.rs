@@ -50,6 +50,48 @@ impl Simulator for Slave {
             .map_err(detail)
     }
 
+    fn get_integer(
+        &mut self,
+        value_references: &[u32],
+        values: &mut [i32],
+    ) -> Result<(), CallError> {
+        Slave::get_integer(self, value_references, values)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn set_integer(&mut self, value_references: &[u32], values: &[i32]) -> Result<(), CallError> {
+        Slave::set_integer(self, value_references, values)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn get_boolean(
+        &mut self,
+        value_references: &[u32],
+        values: &mut [bool],
+    ) -> Result<(), CallError> {
+        Slave::get_boolean(self, value_references, values)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn set_boolean(&mut self, value_references: &[u32], values: &[bool]) -> Result<(), CallError> {
+        Slave::set_boolean(self, value_references, values)
+            .map(drop)
+            .map_err(detail)
+    }
+
+    fn get_string(&mut self, value_references: &[u32]) -> Result<Vec<String>, CallError> {
+        Slave::get_string(self, value_references).map_err(detail)
+    }
+
+    fn set_string(&mut self, value_references: &[u32], values: &[String]) -> Result<(), CallError> {
+        Slave::set_string(self, value_references, values)
+            .map(drop)
+            .map_err(detail)
+    }
+
     fn do_step(&mut self, time: f64, step: f64) -> Result<(), CallError> {
         Slave::do_step(self, time, step).map(drop).map_err(detail)
     }

@@ -351,6 +351,51 @@ impl Slave {
         Ok(status)
     }
 
+    /// The strings are copied out at once: the FMU's pointers are valid only until its next
+    /// call.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<Vec<String>, ImportError> {
+        let mut pointers: Vec<Fmi2String> = vec![std::ptr::null(); vrs.len()];
+        // SAFETY: both slices hold `len` elements; the FMU writes `len` pointers.
+        let code = unsafe {
+            (self.functions.get_string)(
+                self.component,
+                vrs.as_ptr(),
+                vrs.len(),
+                pointers.as_mut_ptr(),
+            )
+        };
+        self.check("fmi2GetString", code)?;
+        let mut values = Vec::with_capacity(vrs.len());
+        for (vr, p) in vrs.iter().zip(pointers) {
+            if p.is_null() {
+                return Err(self.misbehaved(&format!(
+                    "fmi2GetString returned a NULL string for value reference {vr}"
+                )));
+            }
+            // SAFETY: a non-NULL pointer the FMU returned for this call points at a
+            // NUL-terminated string that stays valid until its next call; it is copied here.
+            values.push(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned());
+        }
+        Ok(values)
+    }
+
+    pub fn set_string(&mut self, vrs: &[u32], values: &[String]) -> Result<Status, ImportError> {
+        if vrs.len() != values.len() {
+            return Err(self.misbehaved("set_string: value references and values differ in number"));
+        }
+        let owned = values
+            .iter()
+            .map(|v| CString::new(v.as_str()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| self.misbehaved("set_string: a value holds a NUL character"))?;
+        let pointers: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: both slices hold `len` elements; the strings outlive the call.
+        let code = unsafe {
+            (self.functions.set_string)(self.component, vrs.as_ptr(), vrs.len(), pointers.as_ptr())
+        };
+        self.check("fmi2SetString", code)
+    }
+
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<Status, ImportError> {
         // SAFETY: plain values.
         let code = unsafe { (self.functions.do_step)(self.component, time, step, FMI2_TRUE) };

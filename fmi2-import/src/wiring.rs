@@ -127,13 +127,24 @@ pub fn component_index(names: &[&str], component: &str, context: &str) -> Result
         .ok_or_else(|| format!("{context}: no component '{component}' (this run has {names:?})"))
 }
 
+/// The engine's type of a variable (an Enumeration travels as an Integer).
+pub fn kind_of(kind: Option<ValueKind>) -> Option<cosim::Kind> {
+    match kind? {
+        ValueKind::Real => Some(cosim::Kind::Real),
+        ValueKind::Integer => Some(cosim::Kind::Integer),
+        ValueKind::Boolean => Some(cosim::Kind::Boolean),
+        ValueKind::String => Some(cosim::Kind::String),
+    }
+}
+
+/// `component:variable` of the given causality, as (component index, value reference, type).
 pub fn variable_ref(
     fmus: &[&Fmu],
     names: &[&str],
     qualified: &str,
     causality: Causality,
     context: &str,
-) -> Result<(usize, u32), String> {
+) -> Result<(usize, u32, cosim::Kind), String> {
     let (component, variable) = qualified
         .split_once(':')
         .ok_or_else(|| format!("{context} = \"{qualified}\": expected \"component:variable\""))?;
@@ -141,14 +152,17 @@ pub fn variable_ref(
     let v = fmus[c]
         .description
         .variable_by_name(variable)
-        .filter(|v| v.causality == causality && v.kind() == Some(ValueKind::Real))
+        .filter(|v| v.causality == causality)
         .ok_or_else(|| {
             format!(
-                "{context} = \"{qualified}\": {} has no Real {causality:?} '{variable}'",
+                "{context} = \"{qualified}\": {} has no {causality:?} '{variable}'",
                 fmus[c].model_name()
             )
         })?;
-    Ok((c, v.value_reference))
+    let kind = kind_of(v.kind()).ok_or_else(|| {
+        format!("{context} = \"{qualified}\": '{variable}' has no type the master knows")
+    })?;
+    Ok((c, v.value_reference, kind))
 }
 
 /// Instantiates `fmu` as `name` with every log category on but the per-call trace, which

@@ -7,10 +7,10 @@
 
 pub mod ssd;
 
-use cosim::{Component, Connection, External, Failure, Master, Probe, Results, Setup};
+use cosim::{Component, Connection, External, Failure, Kind, Master, Probe, Results, Setup};
 use fmi2_description::{Causality, ModelDescription, ValueKind};
 use fmi2_import::wiring::{
-    feeds_through, instantiate_for_run, same_name_links, set_parameters, ParameterValue,
+    feeds_through, instantiate_for_run, kind_of, same_name_links, set_parameters, ParameterValue,
 };
 use fmi2_import::Fmu;
 use ssd::{
@@ -510,7 +510,10 @@ impl LoadedSystem {
             });
         }
 
-        let variable = |component: &str, name: &str, causality: Causality| {
+        let variable = |component: &str,
+                        name: &str,
+                        causality: Causality|
+         -> Result<(usize, u32, Kind), String> {
             let i = self.index(component).ok_or_else(|| {
                 format!("connection names component '{component}', which the system does not have")
             })?;
@@ -525,13 +528,9 @@ impl LoadedSystem {
                         fmu.model_name()
                     )
                 })?;
-            if v.kind() != Some(ValueKind::Real) {
-                return Err(format!(
-                    "{component}.{name} is {:?}; the master connects Real variables only",
-                    v.kind()
-                ));
-            }
-            Ok((i, v.value_reference))
+            let kind = kind_of(v.kind())
+                .ok_or_else(|| format!("{component}.{name} has no type the master knows"))?;
+            Ok((i, v.value_reference, kind))
         };
         let mut connections = Vec::new();
         let mut externals = Vec::new();
@@ -572,9 +571,16 @@ impl LoadedSystem {
                         source.map_err(|e| fail(format!("connection {label}: {e}")))?,
                         target.map_err(|e| fail(format!("connection {label}: {e}")))?,
                     );
+                    if source.2 != target.2 {
+                        return Err(fail(format!(
+                            "connection {label}: joins a {:?} output to a {:?} input",
+                            source.2, target.2
+                        )));
+                    }
                     connections.push(Connection {
-                        from: source,
-                        to: target,
+                        from: (source.0, source.1),
+                        to: (target.0, target.1),
+                        kind: source.2,
                         feedthrough: feeds_through(
                             &self.components[source.0].1,
                             &c.start_connector,
@@ -600,6 +606,13 @@ impl LoadedSystem {
                     };
                     let target = variable(to, &c.end_connector, Causality::Input)
                         .map_err(|e| fail(format!("connection {label}: {e}")))?;
+                    if target.2 != Kind::Real {
+                        return Err(fail(format!(
+                            "connection {label}: a system input drives Real inputs only; '{}' is {:?}",
+                            c.end_connector, target.2
+                        )));
+                    }
+                    let target = (target.0, target.1);
                     let signal = input.signal.clone();
                     // a system input feeding several components is recorded once
                     let name = if externals.iter().any(|e: &External| e.name == input.column) {
@@ -614,21 +627,12 @@ impl LoadedSystem {
                     });
                 }
                 (Some(from), None) => {
-                    // only Real outputs are recorded (the Integer sample count is not)
-                    let is_real = self.index(from).and_then(|i| {
-                        self.components[i]
-                            .1
-                            .description
-                            .variable_by_name(&c.start_connector)
-                    });
-                    if is_real.is_some_and(|v| v.kind() != Some(ValueKind::Real)) {
-                        continue;
-                    }
                     let source = variable(from, &c.start_connector, Causality::Output)
                         .map_err(|e| fail(format!("connection {label}: {e}")))?;
                     probes.push(Probe {
                         component: source.0,
                         value_reference: source.1,
+                        kind: source.2,
                         name: c.end_connector.clone(),
                     });
                 }
@@ -647,12 +651,13 @@ impl LoadedSystem {
                 if c.kind != "output" {
                     continue;
                 }
-                if let Ok((component, value_reference)) =
+                if let Ok((component, value_reference, kind)) =
                     variable(&element.name, &c.name, Causality::Output)
                 {
                     component_probes.push(Probe {
                         component,
                         value_reference,
+                        kind,
                         name: format!("{}:{}", element.name, c.name),
                     });
                 }
