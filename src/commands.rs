@@ -61,6 +61,7 @@ pub fn run(
     step: Option<f64>,
     algorithm: Option<&str>,
     with_plot: bool,
+    input_file: Option<&Path>,
 ) -> Result<(), String> {
     let is_system = Path::new(name).extension().is_some_and(|e| e == "ssp");
     let path = PathBuf::from(name);
@@ -94,8 +95,20 @@ pub fn run(
             }
         };
     }
+    if let Some(file) = input_file {
+        scenario.input_file = Some(file.to_path_buf());
+    }
     scenario.validate()?;
     crate::system::check_fmus(&scenario).map_err(|e| format!("{}: {e}", path.display()))?;
+    if let (Some(ssp), Some(_)) = (&scenario.fmus.system, &scenario.input_file) {
+        // the input file's columns against the system's inputs, before anything is written
+        crate::system::system_run(&ssp::LoadedSystem::load(ssp)?, &scenario)?;
+    } else if let Some(file) = &scenario.input_file {
+        return Err(format!(
+            "{}: an input file drives the inputs of an SSP system; this run is not one",
+            file.display()
+        ));
+    }
     // A system without our plant is any FMI system: it runs, and is recorded, but has no
     // passive baseline, suspension measures or suspension figure.
     let suspension = match &scenario.fmus.system {

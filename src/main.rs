@@ -41,6 +41,10 @@ enum Command {
         /// Skip the figure
         #[arg(long)]
         no_plot: bool,
+        /// With an .ssp: a CSV (`time` and one column per system input) driving the system
+        /// inputs of its columns' names, replacing the scenario's input_file
+        #[arg(long)]
+        input_file: Option<PathBuf>,
     },
     /// The paper's scenario: the same as `run paper-bump`
     PaperBump {
@@ -149,8 +153,17 @@ fn main() -> ExitCode {
             step,
             algorithm,
             no_plot,
-        } => run(&scenario, &with, &out, step, algorithm.as_deref(), !no_plot),
-        Command::PaperBump { out } => run("paper-bump", "", &out, None, None, true),
+            input_file,
+        } => run(
+            &scenario,
+            &with,
+            &out,
+            step,
+            algorithm.as_deref(),
+            !no_plot,
+            input_file.as_deref(),
+        ),
+        Command::PaperBump { out } => run("paper-bump", "", &out, None, None, true, None),
         Command::StepStudy {
             scenario,
             steps,

@@ -61,6 +61,11 @@ pub struct Scenario {
     /// default set.
     #[serde(default)]
     pub record: Vec<String>,
+    /// With an SSP system: a CSV (a `time` column, one column per system input connector)
+    /// whose columns drive the system inputs of their names, interpolated linearly. Relative
+    /// to the scenario file.
+    #[serde(default)]
+    pub input_file: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -119,6 +124,7 @@ impl Scenario {
             &mut scenario.fmus.plant,
             &mut scenario.fmus.controller,
             &mut scenario.fmus.system,
+            &mut scenario.input_file,
         ]
         .into_iter()
         .flatten()

@@ -170,6 +170,7 @@ pub fn limit_cycle_scenario(height: f64, duration: f64) -> Scenario {
         fmus: Default::default(),
         connections: Vec::new(),
         record: Vec::new(),
+        input_file: None,
     }
 }
 

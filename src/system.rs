@@ -41,19 +41,63 @@ pub fn road_connectors(system: &ssp::ssd::System) -> BTreeSet<&str> {
 }
 
 /// A scenario as a run of a loaded system: its road on the road inputs (recorded as
-/// `road.elevation`, as a scenario run records it), its plant and controller parameters on the
-/// components of those names, its duration, step and algorithm.
-pub fn system_run(system: &ssp::LoadedSystem, scenario: &Scenario) -> ssp::SystemRun {
+/// `road.elevation`, as a scenario run records it), the columns of its `input_file` on the
+/// system inputs of their names, its plant and controller parameters on the components of
+/// those names, its duration, step and algorithm.
+pub fn system_run(
+    system: &ssp::LoadedSystem,
+    scenario: &Scenario,
+) -> Result<ssp::SystemRun, String> {
     let road = scenario.road.build();
     let signal: Arc<dyn Fn(f64) -> f64 + Send + Sync> = Arc::new(move |t| road.elevation(t));
-    let inputs = road_connectors(&system.description.system)
-        .into_iter()
+    let road_inputs = road_connectors(&system.description.system);
+    let mut inputs: Vec<ssp::SystemInput> = road_inputs
+        .iter()
         .map(|connector| ssp::SystemInput {
             connector: connector.to_string(),
             column: ROAD_INPUT.to_string(),
             signal: signal.clone(),
         })
         .collect();
+    if let Some(file) = &scenario.input_file {
+        let table = crate::input_file::InputFile::read(file)?;
+        let declared: Vec<&str> = system
+            .description
+            .system
+            .connectors
+            .iter()
+            .flat_map(|c| &c.connectors)
+            .filter(|c| c.kind == "input")
+            .map(|c| c.name.as_str())
+            .collect();
+        for (name, values) in &table.columns {
+            if road_inputs.contains(name.as_str()) {
+                return Err(format!(
+                    "{}: column '{name}' is the system input the scenario's road drives",
+                    file.display()
+                ));
+            }
+            if !declared.contains(&name.as_str()) {
+                return Err(format!(
+                    "{}: column '{name}' is not a system input (the system has {declared:?})",
+                    file.display()
+                ));
+            }
+            let column = crate::input_file::InputFile {
+                times: table.times.clone(),
+                columns: vec![(name.clone(), values.clone())],
+            };
+            let signal: Arc<dyn Fn(f64) -> f64 + Send + Sync> = match column.signals().next() {
+                Some((_, f)) => Arc::new(f),
+                None => continue,
+            };
+            inputs.push(ssp::SystemInput {
+                connector: name.clone(),
+                column: name.clone(),
+                signal,
+            });
+        }
+    }
     let parameters = [
         (PLANT, &scenario.parameters.plant),
         (CONTROLLER, &scenario.parameters.controller),
@@ -61,7 +105,7 @@ pub fn system_run(system: &ssp::LoadedSystem, scenario: &Scenario) -> ssp::Syste
     .into_iter()
     .map(|(name, values)| (name.to_string(), values.clone()))
     .collect();
-    ssp::SystemRun {
+    Ok(ssp::SystemRun {
         parameters,
         inputs,
         setup: Setup {
@@ -70,7 +114,7 @@ pub fn system_run(system: &ssp::LoadedSystem, scenario: &Scenario) -> ssp::Syste
             step: scenario.step,
             algorithm: scenario.algorithm,
         },
-    }
+    })
 }
 
 /// Loads every FMU (or the system) a scenario's runs would use, before any run: a missing or
@@ -117,7 +161,7 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
     if let Some(ssp) = &scenario.fmus.system {
         let system = ssp::LoadedSystem::load(ssp).map_err(fail)?;
         if active {
-            return system.run(&system_run(&system, scenario));
+            return system.run(&system_run(&system, scenario).map_err(fail)?);
         }
         // the passive baseline: the system's plant alone
         let plant = system.fmu(PLANT).ok_or_else(|| {

@@ -199,8 +199,10 @@ fn parameter_bindings_set_what_a_scenario_sets() {
 fn refused(ssp: &Path) -> String {
     match LoadedSystem::load(ssp) {
         Err(e) => e,
-        Ok(system) => match system.run(&system_run(&system, &paper_bump(0.01))) {
-            Err(f) => f.error.to_string(),
+        Ok(system) => match system_run(&system, &paper_bump(0.01))
+            .and_then(|run| system.run(&run).map_err(|f| f.error.to_string()))
+        {
+            Err(e) => e,
             Ok(_) => panic!("{} ran", ssp.display()),
         },
     }

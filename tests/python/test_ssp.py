@@ -414,7 +414,7 @@ FOREIGN_SSD = """<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
     xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="Oscillator">
   <ssd:System name="Oscillator">
-    <ssd:Connectors>
+    <ssd:Connectors>{system_input}
       <ssd:Connector name="x" kind="output"><ssc:Real/></ssd:Connector>
       <ssd:Connector name="v" kind="output"><ssc:Real/></ssd:Connector>
     </ssd:Connectors>
@@ -438,7 +438,7 @@ FOREIGN_SSD = """<?xml version="1.0" encoding="UTF-8"?>
         </ssd:ParameterBindings>
       </ssd:Component>
     </ssd:Elements>
-    <ssd:Connections>
+    <ssd:Connections>{input_connection}
       <ssd:Connection startElement="osc" startConnector="x" endConnector="x"/>
       <ssd:Connection startElement="osc" startConnector="v" endConnector="v"/>
     </ssd:Connections>
@@ -447,27 +447,54 @@ FOREIGN_SSD = """<?xml version="1.0" encoding="UTF-8"?>
 """
 
 
+@pytest.mark.parametrize("force", [None, 15.0])
 def test_a_one_fmu_ssp_of_a_foreign_fmu_runs_through_the_generic_path(suspension, oscillator_fmu,
-                                                                      tmp_path):
+                                                                      tmp_path, force):
     """The C oscillator (not ours, no plant) as the only component of an SSP: the master runs
     it through the same SSP reader and engine as our system, records its outputs and the
     system outputs, and reports no suspension measures. x(t) against the exact solution of
-    m x'' + c x' + k x = 0 from x0 = 1 (the unconnected force input stays at its start 0; c
-    comes from the SSD's parameter binding)."""
+    m x'' + c x' + k x = f from x0 = 1, c from the SSD's parameter binding. Without a system
+    input the force stays at its start 0; with one, `--input-file` drives it (a constant 15 N
+    from a CSV)."""
+    ssd = FOREIGN_SSD.format(
+        system_input="" if force is None else
+        '\n      <ssd:Connector name="f" kind="input"><ssc:Real/></ssd:Connector>',
+        input_connection="" if force is None else
+        '\n      <ssd:Connection startConnector="f" endElement="osc" endConnector="f"/>')
     ssp = tmp_path / "Oscillator.ssp"
     with zipfile.ZipFile(ssp, "w") as z:
-        z.writestr("SystemStructure.ssd", FOREIGN_SSD)
+        z.writestr("SystemStructure.ssd", ssd)
         z.write(oscillator_fmu, "resources/Oscillator.fmu")
-    res = run_master(suspension, ["run", str(ssp), "--out", str(tmp_path / "out")], tmp_path)
+    args = ["run", str(ssp), "--out", str(tmp_path / "out")]
+    if force is not None:
+        (tmp_path / "force.csv").write_text(f"time,f\n0,{force}\n10,{force}\n")
+        args += ["--input-file", str(tmp_path / "force.csv")]
+    res = run_master(suspension, args, tmp_path)
     assert res.returncode == 0, res.stderr
     assert "no component 'plant'" in res.stdout, res.stdout
     out = read_csv(tmp_path / "out" / "Oscillator" / "active.csv")
     assert not (tmp_path / "out" / "Oscillator" / "passive.csv").exists()
-    exact = oscillator_exact(out["time"], 1.0, 0.4, 39.47841760435743, 1.0, 0.0)
+    exact = oscillator_exact(out["time"], 1.0, 0.4, 39.47841760435743, 1.0, force or 0.0)
     for column in ("osc:x", "x"):
         err = float(np.max(np.abs(out[column] - exact)))
         assert err < 1e-9, (column, err)
     assert np.array_equal(out["osc:v"], out["v"])
     # the paper-bump scenario the run takes its duration and step from: 10 s at 1 ms
     assert len(out["time"]) == 10001 and out["time"][-1] == 10.0
-    report(f"foreign one-FMU SSP: {len(out['time'])} rows, max |x - exact| = {err:.2e} m")
+    if force is not None:
+        assert np.all(out["f"] == force)
+    report(f"foreign one-FMU SSP, f = {force}: {len(out['time'])} rows, max |x - exact| = {err:.2e} m")
+
+
+def test_an_input_file_must_name_system_inputs(suspension, oscillator_fmu, tmp_path):
+    ssp = tmp_path / "Oscillator.ssp"
+    with zipfile.ZipFile(ssp, "w") as z:
+        z.writestr("SystemStructure.ssd", FOREIGN_SSD.format(system_input="", input_connection=""))
+        z.write(oscillator_fmu, "resources/Oscillator.fmu")
+    (tmp_path / "wind.csv").write_text("time,wind\n0,1\n")
+    res = run_master(suspension, ["run", str(ssp), "--out", str(tmp_path / "out"),
+                                  "--input-file", str(tmp_path / "wind.csv")], tmp_path)
+    assert res.returncode == 1
+    assert res.stderr.strip().splitlines() == [
+        f"error: {tmp_path / 'wind.csv'}: column 'wind' is not a system input (the system has [])"]
+    assert not (tmp_path / "out").exists()
