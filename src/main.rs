@@ -200,7 +200,9 @@ fn main() -> ExitCode {
         Command::List => list(),
         Command::Package { out } => active_suspension::package::write_fmus(&out).map(|paths| {
             for p in paths {
-                println!("{}", p.display());
+                use std::io::Write as _;
+                // a closed pipe ends the listing, not the command
+                let _ = writeln!(std::io::stdout(), "{}", p.display());
             }
         }),
         Command::Simulate {

@@ -947,3 +947,29 @@ fn bad_parameters_name_the_key_when_the_run_is_set_up() {
         println!("{name}: {message}");
     }
 }
+
+/// `suspension run curb | head -1`: the reader goes away before the table is printed. The
+/// command must neither panic nor lose its files: it writes them all and exits 0.
+#[test]
+fn a_closed_stdout_pipe_ends_the_printing_not_the_run() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_suspension"))
+        .args(["run", "curb", "--out", "out"])
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawns");
+    // close the read end at once: every write to stdout meets a broken pipe
+    drop(child.stdout.take());
+    let output = child.wait_with_output().expect("waits");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "stderr: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for file in ["active.csv", "passive.csv", "measures.json", "figure.png"] {
+        assert!(
+            dir.path().join("out").join("curb").join(file).is_file(),
+            "{file} was not written"
+        );
+    }
+}
