@@ -84,6 +84,9 @@ fn yes() -> bool {
     true
 }
 
+/// The plant parameter each run sets itself: a scenario may not.
+pub const MASTER_SETS: &str = "actuator_enabled";
+
 /// The signals recorded when a scenario names none.
 pub const DEFAULT_RECORD: &[&str] = &[
     "plant:body.position",
@@ -163,6 +166,11 @@ impl Scenario {
             return Err(format!(
                 "duration / step = {:.3e} communication steps: expected at most 1e8",
                 self.duration / self.step
+            ));
+        }
+        if self.parameters.plant.contains_key(MASTER_SETS) {
+            return Err(format!(
+                "parameters.plant.{MASTER_SETS}: the master sets it (true in the active run, false in the passive baseline); for the passive car alone write active = false"
             ));
         }
         for (i, c) in self.connections.iter().enumerate() {

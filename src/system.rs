@@ -218,10 +218,13 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         if *name == PLANT
             && fmu
                 .description
-                .variable_by_name("actuator_enabled")
+                .variable_by_name(crate::scenario::MASTER_SETS)
                 .is_some()
         {
-            params.insert("actuator_enabled".into(), ParameterValue::Boolean(active));
+            params.insert(
+                crate::scenario::MASTER_SETS.into(),
+                ParameterValue::Boolean(active),
+            );
         }
         set_parameters(fmu, &mut slave, name, &params).map_err(fail)?;
         components.push(Component {

@@ -851,6 +851,17 @@ fn bad_scenario_files_name_the_file_and_the_key() {
             ),
             &["connection[0].from = \"valve.current\"", "component:variable"],
         ),
+        (
+            // the master would overwrite it in the active run (and 1.5 is no Boolean)
+            "actuator-enabled",
+            format!("{}[parameters.plant]\nactuator_enabled = false\n", curb("")),
+            &["parameters.plant.actuator_enabled: the master sets it", "active = false"],
+        ),
+        (
+            "actuator-enabled-real",
+            format!("{}[parameters.plant]\nactuator_enabled = 1.5\n", curb("")),
+            &["parameters.plant.actuator_enabled: the master sets it"],
+        ),
     ];
     let count = cases.len();
     for (name, text, expected) in cases {
