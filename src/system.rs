@@ -61,15 +61,7 @@ pub fn system_run(
         .collect();
     if let Some(file) = &scenario.input_file {
         let table = crate::input_file::InputFile::read(file)?;
-        let declared: Vec<&str> = system
-            .description
-            .system
-            .connectors
-            .iter()
-            .flat_map(|c| &c.connectors)
-            .filter(|c| c.kind == "input")
-            .map(|c| c.name.as_str())
-            .collect();
+        let declared = system.description.system.input_connectors();
         for (name, values) in &table.columns {
             if road_inputs.contains(name.as_str()) {
                 return Err(format!(

@@ -535,13 +535,7 @@ impl LoadedSystem {
         let mut connections = Vec::new();
         let mut externals = Vec::new();
         let mut probes = Vec::new();
-        let declared_inputs: Vec<&str> = system
-            .connectors
-            .iter()
-            .flat_map(|c| &c.connectors)
-            .filter(|c| c.kind == "input")
-            .map(|c| c.name.as_str())
-            .collect();
+        let declared_inputs = system.input_connectors();
         for c in system.connections.iter().flat_map(|c| &c.connections) {
             let label = format!(
                 "{}.{} -> {}.{}",

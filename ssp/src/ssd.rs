@@ -100,6 +100,18 @@ pub struct System {
     pub annotations: Option<Annotations>,
 }
 
+impl System {
+    /// The names of the system's input connectors.
+    pub fn input_connectors(&self) -> Vec<&str> {
+        self.connectors
+            .iter()
+            .flat_map(|c| &c.connectors)
+            .filter(|c| c.kind == "input")
+            .map(|c| c.name.as_str())
+            .collect()
+    }
+}
+
 /// ssc:Annotations: vendor annotations (SSP 1.0: any content under an `ssc:Annotation` of a
 /// reverse-domain `type`); here only OMSimulator's.
 #[derive(Debug, Clone, Default, Serialize)]
