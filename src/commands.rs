@@ -514,15 +514,13 @@ pub fn simulate(
     let fmu = Fmu::load(path).map_err(|e| e.to_string())?;
     let mut slave = fmu.instantiate("fmu", true).map_err(|e| e.to_string())?;
     for assignment in set {
-        let (name, value) = assignment
+        let (name, text) = assignment
             .split_once('=')
             .ok_or_else(|| format!("--set {assignment}: expected NAME=VALUE"))?;
-        let value: f64 = value
-            .parse()
-            .map_err(|_| format!("--set {assignment}: '{value}' is not a number"))?;
+        let value = fmi2_import::wiring::parse_value(&fmu.description, name, text)
+            .map_err(|e| format!("--set {assignment}: {e}"))?;
         let (vr, _) = fmu.variable(name).map_err(|e| e.to_string())?;
-        slave
-            .set_real(&[vr], &[value])
+        fmi2_import::wiring::set_value(&mut slave, vr, &value)
             .map_err(|e| format!("--set {assignment}: {e}"))?;
     }
     let mut externals = Vec::new();

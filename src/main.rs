@@ -134,7 +134,8 @@ enum Command {
         stop: f64,
         #[arg(long, default_value_t = 1e-3)]
         step: f64,
-        /// Parameter settings, name=value (Real)
+        /// Start values, NAME=VALUE, of any type: a Real, an Integer, an Enumeration's value or
+        /// item name (preset=paper), a Boolean (true/false), a String
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
         /// Output CSV

@@ -127,6 +127,94 @@ pub fn component_index(names: &[&str], component: &str, context: &str) -> Result
         .ok_or_else(|| format!("{context}: no component '{component}' (this run has {names:?})"))
 }
 
+/// A value for variable `name` of `md` from its text (`--set name=text`), parsed by the
+/// variable's declared type: a finite Real; an Integer; an Enumeration's item value or item
+/// name; a Boolean as true/false/1/0; a String as it is. Only what may be given a value before
+/// a run qualifies: parameters, inputs, and variables with initial = exact or approx.
+pub fn parse_value(md: &ModelDescription, name: &str, text: &str) -> Result<cosim::Value, String> {
+    let v = md
+        .variable_by_name(name)
+        .ok_or_else(|| format!("{} has no variable '{name}'", md.model_name))?;
+    let settable = matches!(v.causality, Causality::Parameter | Causality::Input)
+        || matches!(
+            v.effective_initial(),
+            Some(fmi2_description::Initial::Exact | fmi2_description::Initial::Approx)
+        );
+    if !settable {
+        return Err(format!(
+            "'{name}' is {:?} with initial {:?}: it cannot be given a value",
+            v.causality,
+            v.effective_initial()
+        ));
+    }
+    let text = text.trim();
+    let kind = v.kind();
+    let wrong = |expected: &str| format!("'{name}' is {expected}; '{text}' is not one");
+    match kind {
+        Some(ValueKind::Real) => text
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .map(cosim::Value::Real)
+            .ok_or_else(|| wrong("a Real (a finite number)")),
+        Some(ValueKind::Integer) => {
+            if let Ok(i) = text.parse::<i32>() {
+                return Ok(cosim::Value::Integer(i));
+            }
+            // an Enumeration's item by name
+            let items = v.enumeration.as_ref().and_then(|e| {
+                md.type_definitions
+                    .iter()
+                    .flat_map(|t| &t.simple_types)
+                    .find(|t| t.name == e.declared_type)
+                    .and_then(|t| t.enumeration.as_ref())
+            });
+            match items {
+                Some(items) => items
+                    .items
+                    .iter()
+                    .find(|i| i.name == text)
+                    .map(|i| cosim::Value::Integer(i.value))
+                    .ok_or_else(|| {
+                        let names: Vec<String> = items
+                            .items
+                            .iter()
+                            .map(|i| format!("{} ({})", i.name, i.value))
+                            .collect();
+                        format!(
+                            "'{name}' is an Enumeration of {}; '{text}' is none of them",
+                            names.join(", ")
+                        )
+                    }),
+                None => Err(wrong("an Integer")),
+            }
+        }
+        Some(ValueKind::Boolean) => match text {
+            "true" | "1" => Ok(cosim::Value::Boolean(true)),
+            "false" | "0" => Ok(cosim::Value::Boolean(false)),
+            _ => Err(wrong("a Boolean (true, false, 1 or 0)")),
+        },
+        Some(ValueKind::String) => Ok(cosim::Value::String(text.to_string())),
+        None => Err(format!("'{name}' has no type the master knows")),
+    }
+}
+
+/// Sets one value through the setter of its type.
+pub fn set_value(
+    slave: &mut Slave,
+    value_reference: u32,
+    value: &cosim::Value,
+) -> Result<(), String> {
+    let vr = [value_reference];
+    let result = match value {
+        cosim::Value::Real(x) => slave.set_real(&vr, &[*x]),
+        cosim::Value::Integer(i) => slave.set_integer(&vr, &[*i]),
+        cosim::Value::Boolean(b) => slave.set_boolean(&vr, &[*b]),
+        cosim::Value::String(s) => slave.set_string(&vr, std::slice::from_ref(s)),
+    };
+    result.map(drop).map_err(|e| e.to_string())
+}
+
 /// The engine's type of a variable (an Enumeration travels as an Integer).
 pub fn kind_of(kind: Option<ValueKind>) -> Option<cosim::Kind> {
     match kind? {

@@ -268,3 +268,53 @@ def test_master_stops_cleanly_when_an_fmu_fails(suspension, oscillator_fmu, tmp_
     assert np.max(np.abs(rows["x"] - exact)) < 1e-9
     report(f"injected Discard: exit {res.returncode}, {len(rows['time'])} rows kept; "
            f"{res.stderr.strip().splitlines()[-1]}")
+
+
+# --------------------------------------------------------------------------------------------
+# simulate: start values and outputs of every type
+# --------------------------------------------------------------------------------------------
+def test_simulate_sets_and_records_every_type(suspension, tmp_path):
+    """--set parses by the variable's declared type (an Enumeration by value or by item name, a
+    Boolean as true/false) and calls the setter of that type; every output is recorded, the
+    controller's Boolean saturation flags included (as 1 and 0)."""
+    fmus = os.path.join(REPO, "target", "fmu")
+    ctrl = os.path.join(fmus, "FuzzySmcController.fmu")
+    plant = os.path.join(fmus, "QuarterCarPlant.fmu")
+    (tmp_path / "x.csv").write_text("time,body.position\n0,0.001\n1,0.001\n")
+
+    def simulate(fmu, out, *extra, inputs=None):
+        args = ["simulate", fmu, "--stop", "0.5", "--step", "0.001", "--output", str(tmp_path / out)]
+        if inputs:
+            args += ["--input", str(tmp_path / inputs)]
+        res = run_master(suspension, args + list(extra), tmp_path)
+        assert res.returncode == 0, res.stderr
+        return read_csv(tmp_path / out)
+
+    by_name = simulate(ctrl, "by_name.csv", "--set", "preset=paper", inputs="x.csv")
+    by_value = simulate(ctrl, "by_value.csv", "--set", "preset=2", inputs="x.csv")
+    default = simulate(ctrl, "default.csv", inputs="x.csv")
+    assert np.array_equal(by_name["valve.current"], by_value["valve.current"])
+    assert not np.array_equal(by_name["valve.current"], default["valve.current"])
+    for flag in ("saturation.pressure_command", "saturation.spool_command", "saturation.current"):
+        assert set(np.unique(default[flag])) <= {0.0, 1.0}, flag
+
+    # the plant's Boolean tyre_lift_off: over a 9 cm drop the linear tyre pulls (below -1)
+    (tmp_path / "drop.csv").write_text("time,road.elevation\n0,0\n0.2,0\n0.205,-0.09\n0.5,-0.09\n")
+    unilateral = simulate(plant, "unilateral.csv", "--set", "actuator_enabled=false", inputs="drop.csv")
+    linear = simulate(plant, "linear.csv", "--set", "actuator_enabled=false",
+                      "--set", "tyre_lift_off=false", inputs="drop.csv")
+    assert unilateral["tyre.dynamic_load_ratio"].min() == -1.0
+    assert linear["tyre.dynamic_load_ratio"].min() < -1.5
+
+    for args, message in [
+        (["--set", "rules.count=1.5"], "'rules.count' is an Integer; '1.5' is not one"),
+        (["--set", "preset=sporty"], "'preset' is an Enumeration of tuned (1), paper (2), custom (3), comfort (4)"),
+        (["--set", "custom.limit_current=maybe"], "is a Boolean (true, false, 1 or 0)"),
+        (["--set", "valve.current=1"], "'valve.current' is Output"),
+        (["--set", "nosuch=1"], "has no variable 'nosuch'"),
+    ]:
+        res = run_master(suspension, ["simulate", ctrl, "--stop", "0.01", "--output",
+                                      str(tmp_path / "bad.csv")] + args, tmp_path)
+        assert res.returncode == 1, (args, res.stderr)
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and message in lines[0], (args, res.stderr)
