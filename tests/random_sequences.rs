@@ -335,13 +335,15 @@ fn apply(
             let (c, f) = s.raw();
             let vr = pools.reals[0];
             // SAFETY: a NULL output array with n = 1: the FMU must refuse before writing.
-            Status::from_code(unsafe { (f.get_real)(c, &vr, 1, std::ptr::null_mut()) })
+            fmi2_import::status_from_code(unsafe { (f.get_real)(c, &vr, 1, std::ptr::null_mut()) })
         }
         Op::NullSet => {
             let (c, f) = s.raw();
             let one = [1.0f64];
             // SAFETY: a NULL value-reference array with n = 1: the FMU must refuse before reading.
-            Status::from_code(unsafe { (f.set_real)(c, std::ptr::null(), 1, one.as_ptr()) })
+            fmi2_import::status_from_code(unsafe {
+                (f.set_real)(c, std::ptr::null(), 1, one.as_ptr())
+            })
         }
         Op::LastSuccessfulTime => {
             let r = s.last_successful_time();

@@ -81,7 +81,7 @@ pub enum Severity {
     Fatal,
     Pending,
     /// A value outside the standard's enumeration.
-    Other(i32),
+    Invalid(i32),
 }
 
 /// One message a simulator logged.

@@ -52,35 +52,26 @@ fn call_detail(function: &str, status: Status, messages: &[String]) -> String {
     }
 }
 
-/// fmi2Status as returned by an imported FMU.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    Ok,
-    Warning,
-    Discard,
-    Error,
-    Fatal,
-    Pending,
-    /// A value outside the standard's enumeration.
-    Invalid(i32),
+/// fmi2Status as returned by an imported FMU: the engine's [`cosim::Severity`], one type for
+/// the statuses of calls and of logged messages.
+pub use cosim::Severity as Status;
+
+/// The status an FMU's return code stands for.
+pub fn status_from_code(code: i32) -> Status {
+    match code {
+        0 => Status::Ok,
+        1 => Status::Warning,
+        2 => Status::Discard,
+        3 => Status::Error,
+        4 => Status::Fatal,
+        5 => Status::Pending,
+        other => Status::Invalid(other),
+    }
 }
 
-impl Status {
-    pub fn from_code(code: i32) -> Self {
-        match code {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            3 => Status::Error,
-            4 => Status::Fatal,
-            5 => Status::Pending,
-            other => Status::Invalid(other),
-        }
-    }
-
-    pub fn is_success(self) -> bool {
-        matches!(self, Status::Ok | Status::Warning)
-    }
+/// Whether a call with this status went through (OK, or a warning).
+pub fn is_success(status: Status) -> bool {
+    matches!(status, Status::Ok | Status::Warning)
 }
 
 /// A loaded FMU: its description, its unpacked files and its binary.

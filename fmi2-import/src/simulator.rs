@@ -1,8 +1,7 @@
 //! The imported FMI 2.0 slave as the engine's [`cosim::Simulator`].
 
-use super::Status;
 use super::{ImportError, Slave};
-use cosim::{CallError, LogLine, Severity, Simulator};
+use cosim::{CallError, LogLine, Simulator};
 
 /// What the engine reports is prefixed with the component's name, which is the instance's
 /// name in every run the application assembles: the instance's own prefix is left out.
@@ -104,15 +103,7 @@ impl Simulator for Slave {
         Slave::take_log(self)
             .into_iter()
             .map(|r| LogLine {
-                status: match r.status {
-                    Status::Ok => Severity::Ok,
-                    Status::Warning => Severity::Warning,
-                    Status::Discard => Severity::Discard,
-                    Status::Error => Severity::Error,
-                    Status::Fatal => Severity::Fatal,
-                    Status::Pending => Severity::Pending,
-                    Status::Invalid(code) => Severity::Other(code),
-                },
+                status: r.status,
                 category: r.category,
                 message: r.message,
             })

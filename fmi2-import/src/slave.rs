@@ -63,7 +63,7 @@ unsafe extern "C" fn collect(
         };
         let record = LogRecord {
             instance: text(name),
-            status: Status::from_code(status),
+            status: super::status_from_code(status),
             category: text(category),
             message: text(message),
         };
@@ -174,8 +174,8 @@ impl Slave {
     }
 
     fn check(&self, function: &'static str, code: Fmi2Status) -> Result<Status, ImportError> {
-        let status = Status::from_code(code);
-        if status.is_success() {
+        let status = super::status_from_code(code);
+        if super::is_success(status) {
             return Ok(status);
         }
         let messages = self

@@ -33,7 +33,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 import fmu_support as fs  # noqa: E402
-from test_master import REPO, read_csv, suspension  # noqa: E402,F401  (fixture)
+from test_master import REPO, envs, read_csv, suspension  # noqa: E402,F401  (fixtures)
 
 STATE = ("body.position", "wheel.position", "body.velocity", "wheel.velocity",
          "actuator.pressure", "valve.position")
@@ -44,15 +44,6 @@ P_S = 10342500.0  # spec section 2
 
 def report(msg: str):
     print(f"\n[status OK] {msg}", flush=True)
-
-
-@pytest.fixture(scope="module")
-def envs(tmp_path_factory):
-    plant = fs.extracted(fs.existing_fmu("QuarterCarPlant", "QUARTER_CAR_FMU"),
-                         str(tmp_path_factory.mktemp("plant_status")))
-    ctrl = fs.extracted(fs.existing_fmu("FuzzySmcController", "FUZZY_SMC_FMU"),
-                        str(tmp_path_factory.mktemp("ctrl_status")))
-    return plant, ctrl
 
 
 def not_ok(statuses) -> dict:
