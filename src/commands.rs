@@ -70,19 +70,95 @@ pub fn list() -> Result<(), String> {
     Ok(())
 }
 
-pub fn run(
-    name: &str,
-    ssp_scenario: &str,
-    out: &Path,
-    step: Option<f64>,
-    algorithm: Option<&str>,
-    with_plot: bool,
-    input_file: Option<&Path>,
-) -> Result<(), String> {
+/// What `run` runs: a scenario (or an SSP with a scenario) and what the command line replaces.
+#[derive(Debug, Clone, Default)]
+pub struct RunArgs {
+    pub scenario: String,
+    /// With an .ssp: the scenario it runs with
+    pub with: String,
+    pub out: PathBuf,
+    pub duration: Option<f64>,
+    pub step: Option<f64>,
+    pub algorithm: Option<Algorithm>,
+    pub order: Vec<String>,
+    /// `component:name=value`, replacing the scenario's value
+    pub set: Vec<String>,
+    pub plot: bool,
+    pub input_file: Option<PathBuf>,
+}
+
+/// The model description of a scenario's component, to parse `--set` values by their
+/// declared type.
+fn component_description(
+    scenario: &scenario::Scenario,
+    component: &str,
+) -> Result<fmi2_description::ModelDescription, String> {
+    use crate::system::{CONTROLLER, PLANT};
+    let path = if let Some(ssp) = &scenario.fmus.system {
+        let system = ssp::LoadedSystem::load(ssp)?;
+        return system
+            .fmu(component)
+            .map(|f| f.description.clone())
+            .ok_or_else(|| format!("the system has no component '{component}'"));
+    } else if component == PLANT {
+        match &scenario.fmus.plant {
+            Some(p) => p.clone(),
+            None => crate::system::default_fmus()?.0,
+        }
+    } else if component == CONTROLLER {
+        match &scenario.fmus.controller {
+            Some(p) => p.clone(),
+            None => crate::system::default_fmus()?.1,
+        }
+    } else {
+        return Err(format!(
+            "no component '{component}' (a scenario run has {PLANT} and {CONTROLLER})"
+        ));
+    };
+    fmi2_import::Fmu::load(&path)
+        .map(|f| f.description)
+        .map_err(|e| e.to_string())
+}
+
+/// `--set component:name=value` into the scenario's parameters, parsed by the declared type.
+fn apply_set(scenario: &mut scenario::Scenario, assignment: &str) -> Result<(), String> {
+    use crate::system::{CONTROLLER, PLANT};
+    use scenario::ParameterValue;
+    let context = format!("--set {assignment}");
+    let (qualified, text) = assignment
+        .split_once('=')
+        .ok_or_else(|| format!("{context}: expected component:name=value"))?;
+    let (component, name) = qualified.split_once(':').ok_or_else(|| {
+        format!("{context}: expected component:name=value ({PLANT}:... or {CONTROLLER}:...)")
+    })?;
+    let md = component_description(scenario, component).map_err(|e| format!("{context}: {e}"))?;
+    let value =
+        fmi2_import::wiring::parse_value(&md, name, text).map_err(|e| format!("{context}: {e}"))?;
+    let value = match value {
+        cosim::Value::Real(x) => ParameterValue::Real(x),
+        cosim::Value::Integer(i) => ParameterValue::Integer(i.into()),
+        cosim::Value::Boolean(b) => ParameterValue::Boolean(b),
+        cosim::Value::String(s) => ParameterValue::String(s),
+    };
+    let parameters = match component {
+        c if c == PLANT => &mut scenario.parameters.plant,
+        c if c == CONTROLLER => &mut scenario.parameters.controller,
+        other => {
+            return Err(format!(
+                "{context}: '{other}': only {PLANT} and {CONTROLLER} parameters are set from a scenario"
+            ))
+        }
+    };
+    parameters.insert(name.to_string(), value);
+    Ok(())
+}
+
+pub fn run(args: &RunArgs) -> Result<(), String> {
+    let name = args.scenario.as_str();
     let is_system = Path::new(name).extension().is_some_and(|e| e == "ssp");
     let path = PathBuf::from(name);
     let mut scenario = if is_system {
-        let mut s = scenario::load_named(ssp_scenario)?;
+        let mut s = scenario::load_named(&args.with)?;
         s.name = path
             .file_stem()
             .map(|n| n.to_string_lossy().into_owned())
@@ -97,33 +173,33 @@ pub fn run(
     } else {
         scenario::load_named(name)?
     };
-    if let Some(step) = step {
+    if let Some(duration) = args.duration {
+        scenario.duration = duration;
+    }
+    if let Some(step) = args.step {
         scenario.step = step;
     }
-    if let Some(a) = algorithm {
-        scenario.algorithm = match a {
-            "gauss-seidel" => Algorithm::GaussSeidel,
-            "jacobi" => Algorithm::Jacobi,
-            other => {
-                return Err(format!(
-                    "--algorithm {other}: expected gauss-seidel or jacobi"
-                ))
-            }
-        };
+    if let Some(a) = args.algorithm {
+        scenario.algorithm = a;
     }
-    if let Some(file) = input_file {
+    if !args.order.is_empty() {
+        scenario.order = args.order.clone();
+    }
+    if let Some(file) = &args.input_file {
         scenario.input_file = Some(file.to_path_buf());
     }
-    scenario.validate()?;
-    crate::system::check_fmus(&scenario).map_err(|e| format!("{}: {e}", path.display()))?;
-    if let (Some(ssp), Some(_)) = (&scenario.fmus.system, &scenario.input_file) {
-        // the input file's columns against the system's inputs, before anything is written
-        crate::system::system_run(&ssp::LoadedSystem::load(ssp)?, &scenario)?;
-    } else if let Some(file) = &scenario.input_file {
-        return Err(format!(
-            "{}: an input file drives the inputs of an SSP system; this run is not one",
-            file.display()
-        ));
+    scenario.validate().map_err(|e| format!("{name}: {e}"))?;
+    for assignment in &args.set {
+        apply_set(&mut scenario, assignment)?;
+    }
+    scenario.validate().map_err(|e| format!("{name}: {e}"))?;
+    if scenario.fmus.system.is_none() {
+        if let Some(file) = &scenario.input_file {
+            return Err(format!(
+                "{}: an input file drives the inputs of an SSP system; this run is not one",
+                file.display()
+            ));
+        }
     }
     // A system without our plant is any FMI system: it runs, and is recorded, but has no
     // passive baseline, suspension measures or suspension figure.
@@ -135,12 +211,32 @@ pub fn run(
     };
     if !suspension {
         scenario.passive_baseline = false;
+    }
+    // every run assembled (FMUs loaded, parameters set, connections and recording resolved)
+    // before anything is written
+    crate::system::check_runs(&scenario).map_err(|e| {
+        // an SSP run's errors name their file (the .ssp or the input file) already
+        if is_system {
+            e
+        } else {
+            format!("{}: {e}", path.display())
+        }
+    })?;
+    let out = args.out.as_path();
+    if out.is_file() {
+        return Err(format!(
+            "--out {}: is a file; expected a folder",
+            out.display()
+        ));
+    }
+    if !suspension {
         sayln!(
             "{}: no component '{}': the system runs without a passive baseline, suspension measures or figure",
             path.display(),
             crate::package::PLANT
         );
     }
+    let with_plot = args.plot;
     let dir = out.join(&scenario.name);
 
     let mut failures = Vec::new();
@@ -263,16 +359,31 @@ pub fn sweep(
     base.passive_baseline = false;
     base.record = vec![];
     for c in &grid.classes {
-        crate::road::RoadSpec::Iso8608 {
-            class: *c,
-            speed: 10.0,
-            seed: 0,
-            harmonics: 1,
-            fade_in: 0.0,
+        for &speed in &grid.speeds {
+            crate::road::RoadSpec::Iso8608 {
+                class: *c,
+                speed,
+                seed: 0,
+                harmonics: 1,
+                fade_in: 0.0,
+            }
+            .validate()
+            .map_err(|e| format!("--classes {c} --speeds {speed}: {e}"))?;
         }
-        .validate()?;
+    }
+    if grid.classes.is_empty() || grid.speeds.is_empty() || grid.thetas.is_empty() {
+        return Err("--classes, --speeds and --thetas: each needs at least one value".into());
     }
     base.validate()?;
+    // every theta against the controller's declared range, before the first run
+    for &theta in &grid.thetas {
+        let mut probe = base.clone();
+        probe.parameters.plant.insert(
+            "hydraulic_scale".into(),
+            scenario::ParameterValue::Real(theta),
+        );
+        crate::system::check_runs(&probe).map_err(|e| format!("--thetas {theta}: {e}"))?;
+    }
     // package once up front, not from every thread
     crate::system::default_fmus()?;
     let runs = grid.classes.len() * grid.speeds.len() * (grid.thetas.len() + 1);
@@ -338,6 +449,12 @@ pub fn sweep(
         );
     }
     sayln!("  written: {}", file.display());
+    if failed > 0 {
+        return Err(format!(
+            "{failed} of {} points failed; sweep.csv has their errors",
+            outcome.rows.len()
+        ));
+    }
     Ok(())
 }
 
@@ -501,30 +618,63 @@ pub fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-pub fn simulate(
-    path: &Path,
-    input: Option<&Path>,
-    stop: f64,
-    step: f64,
-    set: &[String],
-    output: &Path,
-) -> Result<(), String> {
+/// What `simulate` runs: one FMU alone or an SSP system, fmpy's options.
+#[derive(Debug, Clone, Default)]
+pub struct SimulateArgs {
+    pub path: PathBuf,
+    /// Defaults: the FMU's (or the SSD's) DefaultExperiment, else 0, 1 and 1e-3 s.
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub step_size: Option<f64>,
+    /// Default: the step.
+    pub output_interval: Option<f64>,
+    /// (name, value) in the order given; for an SSP, names are `component:variable`
+    pub start_values: Vec<(String, String)>,
+    pub input_file: Option<PathBuf>,
+    pub output_file: PathBuf,
+    /// Empty: every output
+    pub output_variables: Vec<String>,
+    pub fmi_logging: bool,
+    pub algorithm: Algorithm,
+    /// Component names, for the Gauss-Seidel order of an SSP
+    pub order: Vec<String>,
+}
+
+/// The default times of a run: (start, stop, step).
+type Defaults = (Option<f64>, Option<f64>, Option<f64>);
+
+fn experiment(md: &fmi2_description::ModelDescription) -> Defaults {
+    md.default_experiment
+        .as_ref()
+        .map(|d| (d.start_time, d.stop_time, d.step_size))
+        .unwrap_or_default()
+}
+
+/// One FMU alone: instantiated, start values set, inputs from the file, every output (or
+/// the chosen ones) probed.
+fn assemble_fmu(
+    args: &SimulateArgs,
+) -> Result<(Master<'static, fmi2_import::Slave>, Vec<String>, Defaults), String> {
     use fmi2_description::{Causality, ValueKind};
     use fmi2_import::Fmu;
-    let fmu = Fmu::load(path).map_err(|e| e.to_string())?;
-    let mut slave = fmu.instantiate("fmu", true).map_err(|e| e.to_string())?;
-    for assignment in set {
-        let (name, text) = assignment
-            .split_once('=')
-            .ok_or_else(|| format!("--set {assignment}: expected NAME=VALUE"))?;
+    let fmu = Fmu::load(&args.path).map_err(|e| e.to_string())?;
+    let mut slave = fmu
+        .instantiate(fmu.model_name(), true)
+        .map_err(|e| e.to_string())?;
+    if args.fmi_logging {
+        slave
+            .set_debug_logging(true, &[])
+            .map_err(|e| format!("--fmi-logging: {e}"))?;
+    }
+    for (name, text) in &args.start_values {
         let value = fmi2_import::wiring::parse_value(&fmu.description, name, text)
-            .map_err(|e| format!("--set {assignment}: {e}"))?;
+            .map_err(|e| format!("--start-values {name} {text}: {e}"))?;
         let (vr, _) = fmu.variable(name).map_err(|e| e.to_string())?;
         fmi2_import::wiring::set_value(&mut slave, vr, &value)
-            .map_err(|e| format!("--set {assignment}: {e}"))?;
+            .map_err(|e| format!("--start-values {name} {text}: {e}"))?;
     }
     let mut externals = Vec::new();
-    if let Some(input) = input {
+    if let Some(input) = &args.input_file {
         let table = crate::input_file::InputFile::read(input)?;
         for (name, signal) in table.signals() {
             let v = fmu
@@ -533,9 +683,16 @@ pub fn simulate(
                 .filter(|v| v.causality == Causality::Input && v.kind() == Some(ValueKind::Real))
                 .ok_or_else(|| {
                     format!(
-                        "{}: column '{name}' is not a Real input of {}",
+                        "{}: column '{name}' is not a Real input of {} (its Real inputs: {:?})",
                         input.display(),
-                        fmu.model_name()
+                        fmu.model_name(),
+                        fmu.description
+                            .variables()
+                            .iter()
+                            .filter(|v| v.causality == Causality::Input
+                                && v.kind() == Some(ValueKind::Real))
+                            .map(|v| v.name.as_str())
+                            .collect::<Vec<_>>()
                     )
                 })?;
             externals.push(External {
@@ -559,7 +716,7 @@ pub fn simulate(
             })
         })
         .collect();
-    let mut master = Master {
+    let master = Master {
         components: vec![Component {
             name: fmu.model_name().to_string(),
             simulator: slave,
@@ -568,24 +725,214 @@ pub fn simulate(
         externals,
         probes,
     };
-    let result = master.run(&Setup {
-        start: 0.0,
-        stop,
+    Ok((
+        master,
+        vec![fmu.model_name().to_string()],
+        experiment(&fmu.description),
+    ))
+}
+
+/// An SSP system: its bindings, then the start values (`component:variable value`), its
+/// system inputs from the input file.
+fn assemble_system(
+    args: &SimulateArgs,
+) -> Result<(Master<'static, fmi2_import::Slave>, Vec<String>, Defaults), String> {
+    use std::collections::BTreeMap;
+    let system = ssp::LoadedSystem::load(&args.path)?;
+    let mut parameters: BTreeMap<String, BTreeMap<String, scenario::ParameterValue>> =
+        BTreeMap::new();
+    for (qualified, text) in &args.start_values {
+        let context = format!("--start-values {qualified} {text}");
+        let (component, name) = qualified
+            .split_once(':')
+            .ok_or_else(|| format!("{context}: expected component:variable"))?;
+        let fmu = system.fmu(component).ok_or_else(|| {
+            let names: Vec<&str> = system.components.iter().map(|(n, _)| n.as_str()).collect();
+            format!("{context}: the system has no component '{component}' (it has {names:?})")
+        })?;
+        let value = fmi2_import::wiring::parse_value(&fmu.description, name, text)
+            .map_err(|e| format!("{context}: {e}"))?;
+        let value = match value {
+            cosim::Value::Real(x) => scenario::ParameterValue::Real(x),
+            cosim::Value::Integer(i) => scenario::ParameterValue::Integer(i.into()),
+            cosim::Value::Boolean(b) => scenario::ParameterValue::Boolean(b),
+            cosim::Value::String(s) => scenario::ParameterValue::String(s),
+        };
+        parameters
+            .entry(component.to_string())
+            .or_default()
+            .insert(name.to_string(), value);
+    }
+    let mut inputs = Vec::new();
+    if let Some(file) = &args.input_file {
+        let table = crate::input_file::InputFile::read(file)?;
+        let declared = system.description.system.input_connectors();
+        for (i, (name, _)) in table.columns.iter().enumerate() {
+            if !declared.contains(&name.as_str()) {
+                return Err(format!(
+                    "{}: column '{name}' is not a system input (the system has {declared:?})",
+                    file.display()
+                ));
+            }
+            if let Some(f) = table.signal(i) {
+                inputs.push(ssp::SystemInput {
+                    connector: name.clone(),
+                    column: name.clone(),
+                    signal: std::sync::Arc::new(f),
+                });
+            }
+        }
+    }
+    let names: Vec<String> = system.components.iter().map(|(n, _)| n.clone()).collect();
+    // the system's own DefaultExperiment; the step the finest of its components'
+    let ssd_experiment = system.description.default_experiment.as_ref();
+    let step = system
+        .components
+        .iter()
+        .filter_map(|(_, f)| experiment(&f.description).2)
+        .reduce(f64::min);
+    let defaults = (
+        ssd_experiment.and_then(|d| d.start_time),
+        ssd_experiment.and_then(|d| d.stop_time),
         step,
-        algorithm: Algorithm::GaussSeidel,
-    });
-    let (results, failure) = match result {
-        Ok(r) => (r, None),
-        Err(f) => (f.results.clone(), Some(f.to_string())),
-    };
-    write_text(output, &results.to_csv())?;
-    sayln!(
-        "{} rows written to {}",
-        results.rows.len(),
-        output.display()
     );
-    match failure {
-        Some(f) => Err(f),
-        None => Ok(()),
+    let run = ssp::SystemRun {
+        parameters,
+        inputs,
+        setup: Setup::new(0.0, 1.0, 1e-3, args.algorithm),
+    };
+    let master = system.assemble(&run)?;
+    Ok((master, names, defaults))
+}
+
+/// `simulate`: one FMU or an SSP system from start to stop, rows streamed to the output file
+/// at the output interval. Every argument is checked before the file is created.
+pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
+    let is_system = args.path.extension().is_some_and(|e| e == "ssp");
+    if !is_system && (!args.order.is_empty() || args.algorithm != Algorithm::default()) {
+        return Err(
+            "--algorithm and --order: a single FMU has nothing to order; they apply to an .ssp"
+                .into(),
+        );
+    }
+    if !args.order.is_empty() && args.algorithm != Algorithm::GaussSeidel {
+        return Err(format!(
+            "--order: only --algorithm gauss-seidel steps components in an order (got {})",
+            args.algorithm
+        ));
+    }
+    if args.output_file.is_dir() {
+        return Err(format!(
+            "--output-file {}: is a folder; expected a file name",
+            args.output_file.display()
+        ));
+    }
+    let (mut master, names, defaults) = if is_system {
+        assemble_system(args)?
+    } else {
+        assemble_fmu(args)?
+    };
+    let start = args.start_time.or(defaults.0).unwrap_or(0.0);
+    let stop = args.stop_time.or(defaults.1).unwrap_or(1.0);
+    let step = args.step_size.or(defaults.2).unwrap_or(1e-3);
+    for (flag, value) in [("--start-time", start), ("--stop-time", stop)] {
+        if !value.is_finite() {
+            return Err(format!("{flag} {value}: expected a finite time [s]"));
+        }
+    }
+    if stop <= start {
+        return Err(format!(
+            "--stop-time {stop}: expected a time after the start ({start} s)"
+        ));
+    }
+    if !(step > 0.0 && step.is_finite()) {
+        return Err(format!(
+            "--step-size {step}: expected a positive number of seconds"
+        ));
+    }
+    if (stop - start) / step > 1e9 {
+        return Err(format!(
+            "--step-size {step}: {:.3e} communication steps; expected at most 1e9",
+            (stop - start) / step
+        ));
+    }
+    let interval = args.output_interval.unwrap_or(step);
+    let every = (interval / step).round();
+    if !(interval.is_finite() && every >= 1.0 && (every * step - interval).abs() <= 1e-9 * interval)
+    {
+        return Err(format!(
+            "--output-interval {interval}: expected a whole multiple of the step ({step} s)"
+        ));
+    }
+    let mut order = Vec::new();
+    for name in &args.order {
+        let i = names.iter().position(|n| n == name).ok_or_else(|| {
+            format!("--order {name}: the system has no component '{name}' (it has {names:?})")
+        })?;
+        if order.contains(&i) {
+            return Err(format!("--order {name}: named twice"));
+        }
+        order.push(i);
+    }
+    if !order.is_empty() && order.len() != names.len() {
+        return Err(format!(
+            "--order {}: name every component once (the system has {names:?})",
+            args.order.join(",")
+        ));
+    }
+    if !args.output_variables.is_empty() {
+        let available: Vec<String> = master.probes.iter().map(|p| p.name.clone()).collect();
+        let mut chosen = Vec::new();
+        for name in &args.output_variables {
+            let probe = master
+                .probes
+                .iter()
+                .find(|p| &p.name == name)
+                .ok_or_else(|| {
+                    format!("--output-variables {name}: not an output (the outputs: {available:?})")
+                })?;
+            chosen.push(probe.clone());
+        }
+        master.probes = chosen;
+    }
+    let mut setup = Setup::new(start, stop, step, args.algorithm);
+    setup.order = order;
+    setup.output_every = every as u64;
+
+    let mut recorder = crate::recording::Recorder::new(
+        crate::recording::CsvFile::create(&args.output_file)?,
+        crate::recording::Progress::new(start, stop),
+        args.fmi_logging,
+    );
+    let outcome = master.stream(&setup, &mut recorder);
+    let warnings = recorder.warnings();
+    let (rows, log) = recorder.finish()?;
+    sayln!("{rows} rows written to {}", args.output_file.display());
+    if warnings > 0 && !args.fmi_logging {
+        sayln!("  {warnings} warnings from the FMU (--fmi-logging prints the log)");
+    }
+    match outcome {
+        Ok(cosim::Outcome {
+            termination: Some(end),
+            ..
+        }) => {
+            sayln!(
+                "{} ended the run at t = {} s{}",
+                end.component,
+                end.time,
+                end.reason.map(|r| format!(": {r}")).unwrap_or_default()
+            );
+            Ok(())
+        }
+        Ok(_) => Ok(()),
+        Err(stopped) => {
+            let last = log
+                .iter()
+                .rev()
+                .find(|l| l.status >= cosim::Severity::Warning)
+                .map(|l| format!(" (last message: {})", l.message))
+                .unwrap_or_default();
+            Err(format!("{stopped}{last}"))
+        }
     }
 }

@@ -65,6 +65,12 @@ impl InputFile {
         })
     }
 
+    /// Column `i` as a function of time, owning its data.
+    pub fn signal(&self, i: usize) -> Option<impl Fn(f64) -> f64 + Send + Sync> {
+        let (_, values) = self.columns.get(i)?;
+        Some(interpolator(self.times.clone(), values.clone()))
+    }
+
     /// Each column as a function of time.
     pub fn signals(&self) -> impl Iterator<Item = (&String, impl Fn(f64) -> f64)> + '_ {
         self.columns

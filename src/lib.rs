@@ -6,6 +6,7 @@ pub mod commands;
 pub mod input_file;
 pub mod measures;
 pub mod package;
+pub mod recording;
 pub mod report;
 pub mod road;
 pub mod scenario;

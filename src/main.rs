@@ -3,7 +3,9 @@
 use active_suspension::commands::{
     limit_cycle, list, paper_report, presets, run, simulate, step_study, sweep,
 };
-use clap::{Parser, Subcommand};
+use active_suspension::commands::{RunArgs, SimulateArgs};
+use active_suspension::scenario::Algorithm;
+use clap::{CommandFactory, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,20 +26,32 @@ enum Command {
     /// .ssp): the active system and the passive plant on the same road; writes CSV, JSON and a
     /// PNG under <out>/<scenario>/ and prints the measures
     Run {
+        /// A bundled scenario's name (`suspension list`), a scenario file (.toml) or an SSP
+        /// system (.ssp)
         scenario: String,
         /// With an .ssp: the scenario whose road, duration, step, algorithm and parameters
         /// the system runs with
         #[arg(long, default_value = "paper-bump")]
         with: String,
-        /// Output folder
+        /// Output folder: results go to <out>/<scenario>/
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Seconds to run, replacing the scenario's duration
+        #[arg(long)]
+        duration: Option<f64>,
         /// Communication step [s], replacing the scenario's
         #[arg(long)]
         step: Option<f64>,
-        /// gauss-seidel or jacobi, replacing the scenario's
-        #[arg(long)]
-        algorithm: Option<String>,
+        /// Co-simulation scheme, replacing the scenario's
+        #[arg(long, value_parser = parse_algorithm)]
+        algorithm: Option<Algorithm>,
+        /// With --algorithm gauss-seidel: the components in the order they step
+        #[arg(long, value_delimiter = ',', value_name = "COMPONENT,...")]
+        order: Vec<String>,
+        /// A parameter, replacing the scenario's: plant:sprung_mass=400, controller:preset=paper
+        /// (repeatable; the value is parsed by the variable's declared type)
+        #[arg(long = "set", value_name = "COMPONENT:NAME=VALUE")]
+        set: Vec<String>,
         /// Skip the figure
         #[arg(long)]
         no_plot: bool,
@@ -68,7 +82,7 @@ enum Command {
     /// The paper reproduction: paper-bump with the passive plant, the paper's controller
     /// design, the tuned one and comfort (the default); writes <out>/figure.png and <out>/measures.md
     PaperReport {
-        #[arg(long, default_value = "docs/paper-report")]
+        #[arg(long, default_value = "out/paper-report")]
         out: PathBuf,
     },
     /// A grid of ISO 8608 roads x speeds x true hydraulic scales theta, run on all cores with
@@ -123,25 +137,83 @@ enum Command {
         #[arg(long, default_value = "target/fmu")]
         out: PathBuf,
     },
-    /// Simulate one FMI 2.0 CS FMU alone, inputs from a CSV file (a `time` column and
-    /// columns named like the FMU's inputs, interpolated linearly); writes every output
+    /// Simulate one FMI 2.0 CS FMU, or an SSP 1.0 system of them, the way `python -m fmpy
+    /// simulate` does: inputs from a CSV, start values of any type, outputs streamed to a CSV
     Simulate {
+        /// The .fmu, or an .ssp system
         fmu: PathBuf,
-        /// CSV of inputs
+        /// [s]; default: the DefaultExperiment's, else 0
         #[arg(long)]
-        input: Option<PathBuf>,
-        #[arg(long, default_value_t = 1.0)]
-        stop: f64,
-        #[arg(long, default_value_t = 1e-3)]
-        step: f64,
-        /// Start values, NAME=VALUE, of any type: a Real, an Integer, an Enumeration's value or
-        /// item name (preset=paper), a Boolean (true/false), a String
+        start_time: Option<f64>,
+        /// [s]; default: the DefaultExperiment's, else 1
+        #[arg(long, visible_alias = "stop")]
+        stop_time: Option<f64>,
+        /// Communication step [s]; default: the DefaultExperiment's, else 1e-3 (for an .ssp
+        /// the finest of its FMUs')
+        #[arg(long, visible_alias = "step")]
+        step_size: Option<f64>,
+        /// Seconds between rows of the output, a whole multiple of the step; default: the step
+        #[arg(long)]
+        output_interval: Option<f64>,
+        /// Start values as pairs NAME VALUE (for an .ssp COMPONENT:NAME VALUE), of any type:
+        /// a Real, an Integer, an Enumeration's value or item name, a Boolean (true/false), a
+        /// String
+        #[arg(long, num_args = 2.., value_names = ["NAME", "VALUE"])]
+        start_values: Vec<String>,
+        /// Start values as NAME=VALUE (repeatable), the same as --start-values
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
-        /// Output CSV
-        #[arg(long, default_value = "out/simulate.csv")]
-        output: PathBuf,
+        /// CSV of inputs: a `time` column and columns named like the FMU's Real inputs (the
+        /// system's inputs for an .ssp), interpolated linearly
+        #[arg(long, visible_alias = "input")]
+        input_file: Option<PathBuf>,
+        /// Output CSV: `time` and one column per recorded variable
+        #[arg(long, visible_alias = "output", default_value = "out/simulate.csv")]
+        output_file: PathBuf,
+        /// The outputs to record, in this order; default: every output
+        #[arg(long, num_args = 1.., value_name = "NAME")]
+        output_variables: Vec<String>,
+        /// Every log category on, and each message the FMUs log printed to stderr
+        #[arg(long)]
+        fmi_logging: bool,
+        /// For an .ssp: sampled (default), jacobi or gauss-seidel (docs/master.md)
+        #[arg(long, value_parser = parse_algorithm, default_value = "sampled")]
+        algorithm: Algorithm,
+        /// For an .ssp with --algorithm gauss-seidel: every component once, in the order they
+        /// step; default: by feedthrough
+        #[arg(long, value_delimiter = ',', value_name = "COMPONENT,...")]
+        order: Vec<String>,
     },
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) to stdout
+    Completions { shell: clap_complete::Shell },
+}
+
+fn parse_algorithm(name: &str) -> Result<Algorithm, String> {
+    Algorithm::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
+        format!("expected one of {}", names.join(", "))
+    })
+}
+
+/// `--start-values a 1 b 2` and `--set a=1` as (name, value) pairs, in the order given.
+fn start_value_pairs(pairs: &[String], set: &[String]) -> Result<Vec<(String, String)>, String> {
+    if !pairs.len().is_multiple_of(2) {
+        return Err(format!(
+            "--start-values {}: expected pairs NAME VALUE",
+            pairs.join(" ")
+        ));
+    }
+    let mut out: Vec<(String, String)> = pairs
+        .chunks(2)
+        .map(|p| (p[0].clone(), p[1].clone()))
+        .collect();
+    for assignment in set {
+        let (name, value) = assignment
+            .split_once('=')
+            .ok_or_else(|| format!("--set {assignment}: expected NAME=VALUE"))?;
+        out.push((name.to_string(), value.to_string()));
+    }
+    Ok(out)
 }
 
 fn main() -> ExitCode {
@@ -151,20 +223,31 @@ fn main() -> ExitCode {
             scenario,
             with,
             out,
+            duration,
             step,
             algorithm,
+            order,
+            set,
             no_plot,
             input_file,
-        } => run(
-            &scenario,
-            &with,
-            &out,
+        } => run(&RunArgs {
+            scenario,
+            with,
+            out,
+            duration,
             step,
-            algorithm.as_deref(),
-            !no_plot,
-            input_file.as_deref(),
-        ),
-        Command::PaperBump { out } => run("paper-bump", "", &out, None, None, true, None),
+            algorithm,
+            order,
+            set,
+            plot: !no_plot,
+            input_file,
+        }),
+        Command::PaperBump { out } => run(&RunArgs {
+            scenario: "paper-bump".into(),
+            out,
+            plot: true,
+            ..RunArgs::default()
+        }),
         Command::StepStudy {
             scenario,
             steps,
@@ -208,12 +291,39 @@ fn main() -> ExitCode {
         }),
         Command::Simulate {
             fmu,
-            input,
-            stop,
-            step,
+            start_time,
+            stop_time,
+            step_size,
+            output_interval,
+            start_values,
             set,
-            output,
-        } => simulate(&fmu, input.as_deref(), stop, step, &set, &output),
+            input_file,
+            output_file,
+            output_variables,
+            fmi_logging,
+            algorithm,
+            order,
+        } => start_value_pairs(&start_values, &set).and_then(|start_values| {
+            simulate(&SimulateArgs {
+                path: fmu,
+                start_time,
+                stop_time,
+                step_size,
+                output_interval,
+                start_values,
+                input_file,
+                output_file,
+                output_variables,
+                fmi_logging,
+                algorithm,
+                order,
+            })
+        }),
+        Command::Completions { shell } => {
+            let mut command = Cli::command();
+            clap_complete::generate(shell, &mut command, "suspension", &mut std::io::stdout());
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -53,7 +53,7 @@ impl Report {
             description: scenario.description.clone(),
             duration: scenario.duration,
             step: scenario.step,
-            algorithm: format!("{:?}", scenario.algorithm),
+            algorithm: scenario.algorithm.to_string(),
             active,
             passive,
             ratio,

@@ -43,6 +43,10 @@ pub struct Scenario {
     pub step: f64,
     #[serde(default)]
     pub algorithm: Algorithm,
+    /// With `algorithm = "gauss-seidel"`: the components by name in the order they step;
+    /// empty: by feedthrough (the plant, then the controller that answers its outputs).
+    #[serde(default)]
+    pub order: Vec<String>,
     /// false: the passive plant alone
     #[serde(default = "yes")]
     pub active: bool,
@@ -171,6 +175,12 @@ impl Scenario {
         if self.parameters.plant.contains_key(MASTER_SETS) {
             return Err(format!(
                 "parameters.plant.{MASTER_SETS}: the master sets it (true in the active run, false in the passive baseline); for the passive car alone write active = false"
+            ));
+        }
+        if !self.order.is_empty() && self.algorithm != Algorithm::GaussSeidel {
+            return Err(format!(
+                "order = {:?}: only algorithm = \"gauss-seidel\" steps components in an order (algorithm is \"{}\")",
+                self.order, self.algorithm
             ));
         }
         for (i, c) in self.connections.iter().enumerate() {

@@ -163,6 +163,7 @@ pub fn limit_cycle_scenario(height: f64, duration: f64) -> Scenario {
         duration,
         step: 1e-3,
         algorithm: Algorithm::default(),
+        order: Vec::new(),
         active: true,
         passive_baseline: false,
         road: RoadSpec::Curb { height, start: 0.5 },

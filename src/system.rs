@@ -100,60 +100,73 @@ pub fn system_run(
     Ok(ssp::SystemRun {
         parameters,
         inputs,
-        setup: Setup {
-            start: 0.0,
-            stop: scenario.duration,
-            step: scenario.step,
-            algorithm: scenario.algorithm,
-        },
+        setup: setup(
+            scenario,
+            &system
+                .components
+                .iter()
+                .map(|(n, _)| n.as_str())
+                .collect::<Vec<_>>(),
+        )?,
     })
 }
 
-/// Loads every FMU (or the system) a scenario's runs would use, before any run: a missing or
-/// broken FMU is then one error, said once, before any output is written.
-pub fn check_fmus(scenario: &Scenario) -> Result<(), String> {
-    if let Some(ssp) = &scenario.fmus.system {
-        return ssp::LoadedSystem::load(ssp).map(drop);
+/// The engine's setup of a scenario's run over components of the given names.
+fn setup(scenario: &Scenario, components: &[&str]) -> Result<Setup, String> {
+    let mut order = Vec::new();
+    for name in &scenario.order {
+        match components.iter().position(|c| c == name) {
+            // a passive run has no controller to order
+            None if name == CONTROLLER && !components.contains(&CONTROLLER) => {}
+            None => {
+                return Err(format!(
+                    "order: no component '{name}' (the run has {components:?})"
+                ))
+            }
+            Some(i) => order.push(i),
+        }
     }
-    let needs_defaults =
-        scenario.fmus.plant.is_none() || (scenario.active && scenario.fmus.controller.is_none());
-    let defaults = if needs_defaults {
-        Some(default_fmus()?)
-    } else {
-        None
-    };
-    let plant = scenario
-        .fmus
-        .plant
-        .clone()
-        .or_else(|| defaults.as_ref().map(|d| d.0.clone()));
-    let controller = if scenario.active {
-        scenario
-            .fmus
-            .controller
-            .clone()
-            .or_else(|| defaults.as_ref().map(|d| d.1.clone()))
-    } else {
-        None
-    };
-    for path in plant.iter().chain(controller.iter()) {
-        Fmu::load(path).map_err(|e| e.to_string())?;
+    let mut setup = Setup::new(0.0, scenario.duration, scenario.step, scenario.algorithm);
+    setup.order = order;
+    Ok(setup)
+}
+
+/// Assembles every run the scenario makes (the active system and the passive baseline) and
+/// drops them: an FMU that does not load, a parameter of the wrong type, an unknown recorded
+/// name or connection is then one error, said once, before any output is written.
+pub fn check_runs(scenario: &Scenario) -> Result<(), String> {
+    if scenario.active {
+        assemble(scenario, true)?;
+    }
+    if scenario.passive_baseline || !scenario.active {
+        assemble(scenario, false)?;
     }
     Ok(())
 }
 
+/// An assembled run: its master and its setup.
+pub type Assembled = (Master<'static, fmi2_import::Slave>, Setup);
+
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario and runs it, active
 /// (`active`) or passive.
 pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim::Failure> {
-    let fail = |message: String| cosim::Failure {
+    let (mut master, setup) = assemble(scenario, active).map_err(|message| cosim::Failure {
         time: 0.0,
         error: Box::new(cosim::EngineError::Preparation(message)),
         results: Results::default(),
-    };
+    })?;
+    master.run(&setup)
+}
+
+/// Loads, instantiates, parameterises and connects the FMUs of a scenario's active or passive
+/// run.
+pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> {
+    let fail = |message: String| message;
     if let Some(ssp) = &scenario.fmus.system {
-        let system = ssp::LoadedSystem::load(ssp).map_err(fail)?;
+        let system = ssp::LoadedSystem::load(ssp)?;
         if active {
-            return system.run(&system_run(&system, scenario).map_err(fail)?);
+            let run = system_run(&system, scenario)?;
+            return Ok((system.assemble(&run)?, run.setup));
         }
         // the passive baseline: the system's plant alone
         let plant = system.fmu(PLANT).ok_or_else(|| {
@@ -165,7 +178,7 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         let mut passive = scenario.clone();
         passive.fmus.system = None;
         passive.fmus.plant = Some(plant.path.clone());
-        return run_scenario(&passive, false);
+        return assemble(&passive, false);
     }
     let needs_defaults =
         scenario.fmus.plant.is_none() || (active && scenario.fmus.controller.is_none());
@@ -368,16 +381,12 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
         });
     }
 
-    let mut master = Master {
+    let setup = setup(scenario, &names)?;
+    let master = Master {
         components,
         connections,
         externals,
         probes,
     };
-    master.run(&Setup {
-        start: 0.0,
-        stop: scenario.duration,
-        step: scenario.step,
-        algorithm: scenario.algorithm,
-    })
+    Ok((master, setup))
 }

@@ -791,7 +791,7 @@ fn bad_scenario_files_name_the_file_and_the_key() {
             "duration = 1.0\n[road]\nkind = \"speed-bump\"\n".into(),
             &["unknown variant `speed-bump`, expected one of `paper-bump`"],
         ),
-        ("algorithm", curb("algorithm = \"newton\""), &["unknown variant `newton`, expected `gauss-seidel` or `jacobi`"]),
+        ("algorithm", curb("algorithm = \"newton\""), &["unknown variant `newton`, expected one of `sampled`, `jacobi`, `gauss-seidel`"]),
         // values out of range
         (
             "negative-duration",
@@ -900,7 +900,7 @@ fn bad_scenario_files_name_the_file_and_the_key() {
 fn bad_parameters_name_the_key_when_the_run_is_set_up() {
     let dir = tempdir();
     let fmus = fmus_table(&packaged(PLANT));
-    let cases: [(&str, &str, &[&str]); 5] = [
+    let cases: [(&str, &str, &[&str]); 7] = [
         (
             "[parameters.plant]\nsprung_mas = 400.0",
             "sprung_mas",
@@ -931,11 +931,28 @@ fn bad_parameters_name_the_key_when_the_run_is_set_up() {
             ],
         ),
         (
+            "[parameters.controller]\npreset = \"sporty\"",
+            "preset-item",
+            &[
+                "parameters.controller.preset = \"sporty\"",
+                "is an Enumeration of",
+                "'sporty' is none of them",
+            ],
+        ),
+        (
+            "[parameters.plant]\ntyre_lift_off = 1",
+            "boolean-type",
+            &[
+                "parameters.plant.tyre_lift_off = 1",
+                "'tyre_lift_off' is a Boolean (true or false)",
+            ],
+        ),
+        (
             "[parameters.controller]\npreset = 1.5",
             "preset-type",
             &[
-                "parameters.controller.preset = Real(1.5)",
-                "expected a value of that type",
+                "parameters.controller.preset = 1.5",
+                "'preset' is an Enumeration (an item's value or name)",
             ],
         ),
     ];

@@ -1,20 +1,58 @@
-//! The master: fixed communication step, Gauss-Seidel or Jacobi ordering, initialisation to a
-//! fixed point, exact landing on the stop time, clean stop on failure with the results so far.
+//! The master: fixed communication step, three co-simulation schemes, initialisation to a
+//! fixed point, exact landing on the stop time, a simulator's request to end the run honoured,
+//! and results handed row by row to an [`Observer`] as they are made.
 
-use crate::simulator::{CallError, Kind, Severity, Simulator, Value};
+use crate::simulator::{CallError, Kind, Severity, Simulator, StepOutcome, Value};
 use serde::{Deserialize, Serialize};
 
-/// How inputs are updated at a communication point.
+/// How the simulators' inputs are updated around their steps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Algorithm {
-    /// Inputs updated receiver by receiver from the latest outputs, in an order where a
-    /// component whose outputs feed through gets its inputs first, repeated until no input
-    /// changes; then every component steps from t_k.
+    /// Sampled data: at every communication point t_k the inputs are updated receiver by
+    /// receiver from the latest outputs (a component whose outputs feed through gets its
+    /// inputs first), repeated until no input changes; then every component steps from t_k
+    /// with its inputs held. Right for a sampled controller whose output answers its input at
+    /// once; the default.
     #[default]
-    GaussSeidel,
-    /// Every connected output read first, then every input set; then every component steps.
+    Sampled,
+    /// Jacobi: every connected output read at t_k first, then every input set, then every
+    /// component steps from t_k. An output that feeds through is read before its own
+    /// component's new inputs are set, so it answers the inputs of t_(k-1).
     Jacobi,
+    /// Sequential Gauss-Seidel: components step one after another in an order
+    /// ([`Setup::order`]; by default a component whose outputs feed through comes after its
+    /// sources), each fed the outputs its predecessors have at t_(k+1) and its successors'
+    /// outputs at t_k.
+    GaussSeidel,
+}
+
+impl Algorithm {
+    pub const ALL: [Algorithm; 3] = [
+        Algorithm::Sampled,
+        Algorithm::Jacobi,
+        Algorithm::GaussSeidel,
+    ];
+
+    /// The name in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Sampled => "sampled",
+            Algorithm::Jacobi => "jacobi",
+            Algorithm::GaussSeidel => "gauss-seidel",
+        }
+    }
+
+    /// The algorithm of the given name.
+    pub fn from_name(name: &str) -> Option<Algorithm> {
+        Algorithm::ALL.into_iter().find(|a| a.name() == name)
+    }
+}
+
+impl std::fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 pub struct Component<S> {
@@ -35,7 +73,8 @@ pub struct Connection {
     pub label: String,
 }
 
-/// A Real input driven by a function of time.
+/// A Real input driven by a function of time, sampled at each communication point and held
+/// over the step.
 pub struct External<'a> {
     pub to: (usize, u32),
     pub signal: Box<dyn Fn(f64) -> f64 + 'a>,
@@ -57,9 +96,48 @@ pub struct Setup {
     pub stop: f64,
     pub step: f64,
     pub algorithm: Algorithm,
+    /// For [`Algorithm::GaussSeidel`]: the components' indices in the order they step, each
+    /// once. Empty: by feedthrough (see [`Master::schedule`]).
+    pub order: Vec<usize>,
+    /// A row every this many communication steps (at least 1); the start and the last point
+    /// are always recorded.
+    pub output_every: u64,
 }
 
-/// The recorded results: one row per communication point, start and stop included.
+impl Setup {
+    /// Every communication point recorded; Gauss-Seidel in its default order.
+    pub fn new(start: f64, stop: f64, step: f64, algorithm: Algorithm) -> Setup {
+        Setup {
+            start,
+            stop,
+            step,
+            algorithm,
+            order: Vec::new(),
+            output_every: 1,
+        }
+    }
+}
+
+/// A simulator that ended the run before the stop time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Termination {
+    pub component: String,
+    /// The time it reached; the last row is recorded there.
+    pub time: f64,
+    /// The last message it logged in that step, if it logged one.
+    pub reason: Option<String>,
+}
+
+/// How a run ended when it did not fail.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The time of the last row.
+    pub end: f64,
+    /// Set when a simulator ended the run.
+    pub termination: Option<Termination>,
+}
+
+/// The recorded results kept in memory: one row per recorded communication point.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Results {
     /// `time`, the externals' names, then the probes' names.
@@ -68,6 +146,9 @@ pub struct Results {
     pub rows: Vec<Vec<Value>>,
     /// What the simulators logged, in order.
     pub log: Vec<LogEntry>,
+    /// Set when a simulator ended the run (boxed: it is rare, and a `Failure` carrying these
+    /// results stays small).
+    pub termination: Option<Box<Termination>>,
 }
 
 /// One message a component logged, with the communication point it was collected at.
@@ -91,6 +172,50 @@ impl std::fmt::Display for LogEntry {
     }
 }
 
+/// Why an observer could not take a row (a full disk, a closed file).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{detail}")]
+pub struct ObserverError {
+    pub detail: String,
+}
+
+impl ObserverError {
+    pub fn new(detail: impl Into<String>) -> Self {
+        ObserverError {
+            detail: detail.into(),
+        }
+    }
+}
+
+/// Where a run's rows and log go, as they are made: memory ([`Results`]), a file, a progress
+/// display.
+pub trait Observer {
+    /// The column names, once, before the first row.
+    fn columns(&mut self, names: &[String]) -> Result<(), ObserverError>;
+    /// One recorded communication point, a value per column.
+    fn row(&mut self, values: &[Value]) -> Result<(), ObserverError>;
+    /// One message a simulator logged.
+    fn log(&mut self, entry: LogEntry);
+    /// The run has reached `time` (called at every communication point, recorded or not).
+    fn advanced(&mut self, _time: f64) {}
+}
+
+impl Observer for Results {
+    fn columns(&mut self, names: &[String]) -> Result<(), ObserverError> {
+        self.columns = names.to_vec();
+        Ok(())
+    }
+
+    fn row(&mut self, values: &[Value]) -> Result<(), ObserverError> {
+        self.rows.push(values.to_vec());
+        Ok(())
+    }
+
+    fn log(&mut self, entry: LogEntry) {
+        self.log.push(entry);
+    }
+}
+
 impl Results {
     /// A numeric column (Real, Integer, or Boolean as 1 and 0); none for a String column.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
@@ -105,15 +230,25 @@ impl Results {
     }
 
     pub fn to_csv(&self) -> String {
-        let mut out = self.columns.join(",");
-        out.push('\n');
+        let mut out = csv_line(&self.columns);
         for row in &self.rows {
-            let cells: Vec<String> = row.iter().map(Value::to_string).collect();
-            out.push_str(&cells.join(","));
-            out.push('\n');
+            out.push_str(&csv_line(row));
         }
         out
     }
+}
+
+/// One CSV line (with its newline) of cells as [`Value`]'s or a name's Display writes them.
+pub fn csv_line<T: std::fmt::Display>(cells: &[T]) -> String {
+    let mut line = String::new();
+    for (i, cell) in cells.iter().enumerate() {
+        if i > 0 {
+            line.push(',');
+        }
+        line.push_str(&cell.to_string());
+    }
+    line.push('\n');
+    line
 }
 
 /// Why a run could not go on.
@@ -136,16 +271,47 @@ pub enum EngineError {
     AlgebraicLoop { passes: usize },
     #[error("a run needs step > 0 and stop > start (step {step}, start {start}, stop {stop})")]
     InvalidSetup { start: f64, stop: f64, step: f64 },
+    #[error("the output interval must be a whole number of steps, at least 1 (got {0})")]
+    InvalidOutputInterval(u64),
+    #[error("the Gauss-Seidel order must name every one of the {components} components once (got {order:?})")]
+    InvalidOrder {
+        components: usize,
+        order: Vec<usize>,
+    },
+    #[error("{component}: reported reaching t = {reached} s in a step from {from} s to {to} s")]
+    TerminatedOutsideStep {
+        component: String,
+        reached: f64,
+        from: f64,
+        to: f64,
+    },
+    #[error("recording: {0}")]
+    Observer(#[from] ObserverError),
     /// Raised by the caller while preparing a run (loading, instantiating, setting parameters).
     #[error("{0}")]
     Preparation(String),
 }
 
-/// Why a run stopped early; `results` hold everything up to that point.
+/// Why a streamed run stopped early; its observer has every row up to that point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interrupted {
+    pub time: f64,
+    /// Boxed: an interruption ends a run, and this keeps the `Result`s that carry one small.
+    pub error: Box<EngineError>,
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "stopped at t = {} s: {}", self.time, self.error)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// Why a run kept in memory stopped early; `results` hold everything up to that point.
 #[derive(Debug)]
 pub struct Failure {
     pub time: f64,
-    /// Boxed: a failure ends a run, and this keeps the `Result`s that carry one small.
     pub error: Box<EngineError>,
     pub results: Results,
 }
@@ -181,117 +347,82 @@ fn call<T>(
     })
 }
 
+/// Variables of one component and one type read or set in one call; `slots[i]` is where the
+/// value of `value_references[i]` comes from or goes (a connection or a row cell).
+#[derive(Debug, Clone)]
+struct Group {
+    component: usize,
+    kind: Kind,
+    value_references: Vec<u32>,
+    slots: Vec<usize>,
+}
+
+/// Groups `items` (slot, component, value reference, kind) by component and type, in
+/// component then [`KINDS`] order.
+fn groups(items: impl Iterator<Item = (usize, usize, u32, Kind)>, components: usize) -> Vec<Group> {
+    let items: Vec<_> = items.collect();
+    let mut out = Vec::new();
+    for component in 0..components {
+        for kind in KINDS {
+            let mine: Vec<_> = items
+                .iter()
+                .filter(|i| i.1 == component && i.3 == kind)
+                .collect();
+            if !mine.is_empty() {
+                out.push(Group {
+                    component,
+                    kind,
+                    value_references: mine.iter().map(|i| i.2).collect(),
+                    slots: mine.iter().map(|i| i.0).collect(),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Reusable buffers for the typed get and set calls, so that a step allocates nothing once
+/// they have grown to the largest group.
+#[derive(Default)]
+struct Buffers {
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+    strings: Vec<String>,
+    value_references: Vec<u32>,
+}
+
+/// What a run works with besides the simulators: the call plan and the values in flight.
+struct Plan {
+    /// Per receiver: the sources of its connections, by source component and type.
+    sources_of: Vec<Vec<Group>>,
+    /// Every connection's source, by source component and type (for Jacobi).
+    all_sources: Vec<Group>,
+    /// Per receiver: its connected inputs, by type (`component` is the receiver).
+    inputs_of: Vec<Vec<Group>>,
+    /// Receivers with connected inputs, in [`Master::schedule`] order.
+    schedule: Vec<usize>,
+    /// The Gauss-Seidel stepping order.
+    order: Vec<usize>,
+    /// Probes read from their simulator, slots counted from the first probe column.
+    probe_reads: Vec<Group>,
+    /// Probes of connected inputs, recorded as the value set: (probe, connection).
+    probe_inputs: Vec<(usize, usize)>,
+    /// Each connection's source value as last read.
+    read: Vec<Value>,
+    /// Each connection's value as last set on its receiver.
+    set: Vec<Option<Value>>,
+    /// Each external's value as last set.
+    external_values: Vec<f64>,
+    row: Vec<Value>,
+    buffers: Buffers,
+}
+
 impl<'a, S: Simulator> Master<'a, S> {
-    /// One get call of the given type, every Real checked finite.
-    fn get_many(&mut self, c: usize, kind: Kind, vrs: &[u32]) -> Result<Vec<Value>, EngineError> {
-        let component = &mut self.components[c];
-        let sim = &mut component.simulator;
-        let got: Result<Vec<Value>, CallError> = match kind {
-            Kind::Real => {
-                let mut v = vec![0.0; vrs.len()];
-                sim.get_real(vrs, &mut v)
-                    .map(|()| v.into_iter().map(Value::Real).collect())
-            }
-            Kind::Integer => {
-                let mut v = vec![0; vrs.len()];
-                sim.get_integer(vrs, &mut v)
-                    .map(|()| v.into_iter().map(Value::Integer).collect())
-            }
-            Kind::Boolean => {
-                let mut v = vec![false; vrs.len()];
-                sim.get_boolean(vrs, &mut v)
-                    .map(|()| v.into_iter().map(Value::Boolean).collect())
-            }
-            Kind::String => sim
-                .get_string(vrs)
-                .map(|v| v.into_iter().map(Value::String).collect()),
-        };
-        let values = call(component, got)?;
-        if values.len() != vrs.len() {
-            return Err(EngineError::Call {
-                component: component.name.clone(),
-                source: CallError::new(format!(
-                    "{} values returned for {} value references",
-                    values.len(),
-                    vrs.len()
-                )),
-            });
-        }
-        for (vr, v) in vrs.iter().zip(&values) {
-            if let Value::Real(x) = v {
-                if !x.is_finite() {
-                    return Err(EngineError::NonFinite {
-                        component: component.name.clone(),
-                        value_reference: *vr,
-                        value: *x,
-                    });
-                }
-            }
-        }
-        Ok(values)
-    }
-
-    /// One set call of the given type; every value must be of it.
-    fn set_many(
-        &mut self,
-        c: usize,
-        kind: Kind,
-        vrs: &[u32],
-        values: &[Value],
-    ) -> Result<(), EngineError> {
-        let component = &mut self.components[c];
-        let sim = &mut component.simulator;
-        let mistyped = || CallError::new(format!("a value to set is not {kind:?}"));
-        let set = match kind {
-            Kind::Real => values
-                .iter()
-                .map(|v| match v {
-                    Value::Real(x) => Ok(*x),
-                    _ => Err(mistyped()),
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .and_then(|v| sim.set_real(vrs, &v)),
-            Kind::Integer => values
-                .iter()
-                .map(|v| match v {
-                    Value::Integer(i) => Ok(*i),
-                    _ => Err(mistyped()),
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .and_then(|v| sim.set_integer(vrs, &v)),
-            Kind::Boolean => values
-                .iter()
-                .map(|v| match v {
-                    Value::Boolean(b) => Ok(*b),
-                    _ => Err(mistyped()),
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .and_then(|v| sim.set_boolean(vrs, &v)),
-            Kind::String => values
-                .iter()
-                .map(|v| match v {
-                    Value::String(s) => Ok(s.clone()),
-                    _ => Err(mistyped()),
-                })
-                .collect::<Result<Vec<_>, _>>()
-                .and_then(|v| sim.set_string(vrs, &v)),
-        };
-        call(component, set)
-    }
-
-    fn set_externals(&mut self, t: f64) -> Result<(), EngineError> {
-        for i in 0..self.externals.len() {
-            let value = (self.externals[i].signal)(t);
-            let (c, vr) = self.externals[i].to;
-            self.set_many(c, Kind::Real, &[vr], &[Value::Real(value)])?;
-        }
-        Ok(())
-    }
-
     /// Receivers in an order where a component whose outputs feed through from its inputs
-    /// gets its inputs before the components it feeds (a topological order; what remains
-    /// of a cycle keeps the components' order). Each entry: receiver and its connections.
-    pub fn schedule(&self) -> Vec<(usize, Vec<usize>)> {
+    /// gets its inputs after the components that feed it (a topological order; what remains
+    /// of a cycle keeps the components' order).
+    pub fn schedule(&self) -> Vec<usize> {
         let n = self.components.len();
         let mut before = vec![Vec::new(); n];
         for c in &self.connections {
@@ -310,83 +441,432 @@ impl<'a, S: Simulator> Master<'a, S> {
             order.push(i);
         }
         order
-            .into_iter()
-            .map(|receiver| {
-                let incoming = (0..self.connections.len())
-                    .filter(|&i| self.connections[i].to.0 == receiver)
-                    .collect();
-                (receiver, incoming)
-            })
-            .filter(|(_, incoming): &(usize, Vec<usize>)| !incoming.is_empty())
-            .collect()
     }
 
-    /// The current values of the given connections' sources, one call per source component
-    /// and type.
-    fn read_sources(&mut self, connections: &[usize]) -> Result<Vec<Value>, EngineError> {
-        let mut values = vec![Value::Real(0.0); connections.len()];
-        for source in 0..self.components.len() {
-            for kind in KINDS {
-                let picked: Vec<usize> = (0..connections.len())
-                    .filter(|&k| {
-                        let c = &self.connections[connections[k]];
-                        c.from.0 == source && c.kind == kind
-                    })
-                    .collect();
-                if picked.is_empty() {
-                    continue;
-                }
-                let vrs: Vec<u32> = picked
+    /// The default Gauss-Seidel order: a component whose outputs feed through from an input
+    /// steps after the components feeding that input, so that it answers their outputs at
+    /// t_(k+1); otherwise the components' order.
+    pub fn feedthrough_order(&self) -> Vec<usize> {
+        let n = self.components.len();
+        let mut before = vec![Vec::new(); n];
+        for c in &self.connections {
+            let receiver_feeds_through = self
+                .connections
+                .iter()
+                .any(|d| d.from.0 == c.to.0 && d.feedthrough);
+            if receiver_feeds_through && c.from.0 != c.to.0 && !before[c.to.0].contains(&c.from.0) {
+                before[c.to.0].push(c.from.0);
+            }
+        }
+        let mut order = Vec::with_capacity(n);
+        let mut placed = vec![false; n];
+        while order.len() < n {
+            let next = (0..n)
+                .find(|&i| !placed[i] && before[i].iter().all(|&j| placed[j]))
+                .or_else(|| (0..n).find(|&i| !placed[i]));
+            let Some(i) = next else { break };
+            placed[i] = true;
+            order.push(i);
+        }
+        order
+    }
+
+    fn plan(&self, setup: &Setup) -> Result<Plan, EngineError> {
+        let n = self.components.len();
+        let order = if setup.order.is_empty() {
+            self.feedthrough_order()
+        } else {
+            let mut seen = vec![false; n];
+            let valid = setup.order.len() == n
+                && setup
+                    .order
                     .iter()
-                    .map(|&k| self.connections[connections[k]].from.1)
-                    .collect();
-                for (k, v) in picked.into_iter().zip(self.get_many(source, kind, &vrs)?) {
-                    values[k] = v;
+                    .all(|&i| i < n && !std::mem::replace(&mut seen[i], true));
+            if !valid {
+                return Err(EngineError::InvalidOrder {
+                    components: n,
+                    order: setup.order.clone(),
+                });
+            }
+            setup.order.clone()
+        };
+        let source = |k: usize| {
+            let c = &self.connections[k];
+            (k, c.from.0, c.from.1, c.kind)
+        };
+        let sources_of = (0..n)
+            .map(|r| {
+                groups(
+                    (0..self.connections.len())
+                        .filter(|&k| self.connections[k].to.0 == r)
+                        .map(source),
+                    n,
+                )
+            })
+            .collect();
+        let all_sources = groups((0..self.connections.len()).map(source), n);
+        let inputs_of = (0..n)
+            .map(|r| {
+                groups(
+                    (0..self.connections.len())
+                        .filter(|&k| self.connections[k].to.0 == r)
+                        .map(|k| {
+                            let c = &self.connections[k];
+                            (k, c.to.0, c.to.1, c.kind)
+                        }),
+                    n,
+                )
+            })
+            .collect::<Vec<_>>();
+        let schedule = self
+            .schedule()
+            .into_iter()
+            .filter(|&r| !inputs_of[r].is_empty())
+            .collect();
+        let connection_into = |p: &Probe| {
+            self.connections
+                .iter()
+                .position(|c| c.to == (p.component, p.value_reference) && c.kind == p.kind)
+        };
+        let probe_inputs = (0..self.probes.len())
+            .filter_map(|i| connection_into(&self.probes[i]).map(|k| (i, k)))
+            .collect::<Vec<_>>();
+        let probe_reads = groups(
+            (0..self.probes.len())
+                .filter(|i| !probe_inputs.iter().any(|(p, _)| p == i))
+                .map(|i| {
+                    let p = &self.probes[i];
+                    (i, p.component, p.value_reference, p.kind)
+                }),
+            n,
+        );
+        let width = 1 + self.externals.len() + self.probes.len();
+        Ok(Plan {
+            sources_of,
+            all_sources,
+            inputs_of,
+            schedule,
+            order,
+            probe_reads,
+            probe_inputs,
+            read: vec![Value::Real(0.0); self.connections.len()],
+            set: vec![None; self.connections.len()],
+            external_values: vec![0.0; self.externals.len()],
+            row: vec![Value::Real(0.0); width],
+            buffers: Buffers::default(),
+        })
+    }
+
+    /// Runs from `setup.start` to `setup.stop`, keeping every row in memory. The simulators
+    /// must be instantiated with their parameters set; this sets up the experiment,
+    /// initialises, steps and terminates.
+    pub fn run(&mut self, setup: &Setup) -> Result<Results, Failure> {
+        let mut results = Results::default();
+        match self.stream(setup, &mut results) {
+            Ok(outcome) => {
+                results.termination = outcome.termination.map(Box::new);
+                Ok(results)
+            }
+            Err(Interrupted { time, error }) => Err(Failure {
+                time,
+                error,
+                results,
+            }),
+        }
+    }
+
+    /// Runs from `setup.start` to `setup.stop`, handing each row and log message to
+    /// `observer` as it is made: memory stays flat in the length of the run.
+    pub fn stream(
+        &mut self,
+        setup: &Setup,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome, Interrupted> {
+        let mut time = setup.start;
+        let outcome = self.stream_inner(setup, observer, &mut time);
+        self.collect_log(time, observer);
+        outcome.map_err(|error| Interrupted {
+            time,
+            error: Box::new(error),
+        })
+    }
+
+    fn stream_inner(
+        &mut self,
+        setup: &Setup,
+        observer: &mut dyn Observer,
+        time: &mut f64,
+    ) -> Result<Outcome, EngineError> {
+        let (start, stop, step) = (setup.start, setup.stop, setup.step);
+        if !(step > 0.0 && stop > start && start.is_finite() && stop.is_finite()) {
+            return Err(EngineError::InvalidSetup { start, stop, step });
+        }
+        if setup.output_every == 0 {
+            return Err(EngineError::InvalidOutputInterval(0));
+        }
+        let mut plan = self.plan(setup)?;
+        let names: Vec<String> = std::iter::once("time".to_string())
+            .chain(self.externals.iter().map(|e| e.name.clone()))
+            .chain(self.probes.iter().map(|p| p.name.clone()))
+            .collect();
+        observer.columns(&names)?;
+        self.collect_log(start, observer);
+        for c in &mut self.components {
+            let r = c.simulator.setup_experiment(start, Some(stop));
+            call(c, r)?;
+            let r = c.simulator.enter_initialization_mode();
+            call(c, r)?;
+        }
+        self.set_externals(start, &mut plan)?;
+        // Initialisation always iterates: that is where algebraic dependencies settle.
+        self.propagate_to_fixed_point(&mut plan)?;
+        for c in &mut self.components {
+            let r = c.simulator.exit_initialization_mode();
+            call(c, r)?;
+        }
+
+        // t_k = start + k h, computed from k so that no rounding accumulates; the last step
+        // is shortened to land exactly on stop.
+        let tolerance = 1e-9 * step;
+        let point = |k: u64| {
+            let t = start + k as f64 * step;
+            if t > stop - tolerance {
+                stop
+            } else {
+                t
+            }
+        };
+        let mut k: u64 = 0;
+        loop {
+            let t = point(k);
+            *time = t;
+            observer.advanced(t);
+            let last = t >= stop;
+            let record = last || k.is_multiple_of(setup.output_every);
+            self.set_externals(t, &mut plan)?;
+            let h = point(k + 1) - t;
+            let algorithm = if last && setup.algorithm == Algorithm::GaussSeidel {
+                // no step follows: the inputs at stop are the outputs' fixed point
+                Algorithm::Sampled
+            } else {
+                setup.algorithm
+            };
+            let ended = match algorithm {
+                Algorithm::Sampled => {
+                    self.propagate_to_fixed_point(&mut plan)?;
+                    if record {
+                        self.record(t, &mut plan, observer)?;
+                    }
+                    if last {
+                        None
+                    } else {
+                        self.step_all(t, h, observer)?
+                    }
+                }
+                Algorithm::Jacobi => {
+                    self.read_groups(&mut plan, Reads::AllSources)?;
+                    if record {
+                        self.read_probes(t, &mut plan)?;
+                    }
+                    for r in 0..self.components.len() {
+                        self.write_inputs(r, &mut plan)?;
+                    }
+                    if record {
+                        self.emit_row(&mut plan, observer)?;
+                    }
+                    if last {
+                        None
+                    } else {
+                        self.step_all(t, h, observer)?
+                    }
+                }
+                Algorithm::GaussSeidel => {
+                    if record {
+                        self.read_probes(t, &mut plan)?;
+                    }
+                    let mut ended = None;
+                    for i in 0..plan.order.len() {
+                        let c = plan.order[i];
+                        self.read_groups(&mut plan, Reads::SourcesOf(c))?;
+                        self.write_inputs(c, &mut plan)?;
+                        if let Some(end) = self.step_one(c, t, h, observer)? {
+                            ended = Some(end);
+                            break;
+                        }
+                    }
+                    if record {
+                        self.emit_row(&mut plan, observer)?;
+                    }
+                    ended
+                }
+            };
+            if let Some(termination) = ended {
+                *time = termination.time;
+                self.record(termination.time, &mut plan, observer)?;
+                self.terminate_all()?;
+                return Ok(Outcome {
+                    end: termination.time,
+                    termination: Some(termination),
+                });
+            }
+            if last {
+                break;
+            }
+            self.collect_log(t + h, observer);
+            k += 1;
+        }
+        self.terminate_all()?;
+        Ok(Outcome {
+            end: stop,
+            termination: None,
+        })
+    }
+
+    fn terminate_all(&mut self) -> Result<(), EngineError> {
+        for c in &mut self.components {
+            let r = c.simulator.terminate();
+            call(c, r)?;
+        }
+        Ok(())
+    }
+
+    /// Steps every component from `t` by `h`. When one ends the run the others still take
+    /// their step (they do not depend on each other within it); the earliest end is kept.
+    fn step_all(
+        &mut self,
+        t: f64,
+        h: f64,
+        observer: &mut dyn Observer,
+    ) -> Result<Option<Termination>, EngineError> {
+        let mut ended: Option<Termination> = None;
+        for c in 0..self.components.len() {
+            if let Some(end) = self.step_one(c, t, h, observer)? {
+                if ended.as_ref().is_none_or(|e| end.time < e.time) {
+                    ended = Some(end);
                 }
             }
         }
-        Ok(values)
+        Ok(ended)
     }
 
-    /// Sets the connections whose value changed, one call per receiver and type.
-    fn write_inputs(
+    fn step_one(
         &mut self,
-        receiver: usize,
-        connections: &[usize],
-        values: &[Value],
-        last: &mut [Option<Value>],
-    ) -> Result<bool, EngineError> {
+        c: usize,
+        t: f64,
+        h: f64,
+        observer: &mut dyn Observer,
+    ) -> Result<Option<Termination>, EngineError> {
+        let component = &mut self.components[c];
+        let r = component.simulator.do_step(t, h);
+        match call(component, r)? {
+            StepOutcome::Completed => Ok(None),
+            StepOutcome::Terminated { time: reached } => {
+                if !(reached >= t && reached <= t + h) {
+                    return Err(EngineError::TerminatedOutsideStep {
+                        component: component.name.clone(),
+                        reached,
+                        from: t,
+                        to: t + h,
+                    });
+                }
+                let lines = component.simulator.take_log();
+                let reason = lines.last().map(|l| l.message.clone());
+                for line in lines {
+                    observer.log(LogEntry {
+                        time: reached,
+                        component: component.name.clone(),
+                        status: line.status,
+                        category: line.category,
+                        message: line.message,
+                    });
+                }
+                Ok(Some(Termination {
+                    component: component.name.clone(),
+                    time: reached,
+                    reason,
+                }))
+            }
+        }
+    }
+
+    fn set_externals(&mut self, t: f64, plan: &mut Plan) -> Result<(), EngineError> {
+        for i in 0..self.externals.len() {
+            let value = (self.externals[i].signal)(t);
+            let (c, vr) = self.externals[i].to;
+            let component = &mut self.components[c];
+            let r = component.simulator.set_real(&[vr], &[value]);
+            call(component, r)?;
+            plan.external_values[i] = value;
+        }
+        Ok(())
+    }
+
+    /// Reads connection sources into `plan.read`.
+    fn read_groups(&mut self, plan: &mut Plan, which: Reads) -> Result<(), EngineError> {
+        let groups = match which {
+            Reads::AllSources => &plan.all_sources,
+            Reads::SourcesOf(r) => &plan.sources_of[r],
+        };
+        for g in groups {
+            get_group(&mut self.components, g, &mut plan.buffers, &mut plan.read)?;
+        }
+        Ok(())
+    }
+
+    /// Sets the receiver's connected inputs whose value changed, one call per type.
+    fn write_inputs(&mut self, receiver: usize, plan: &mut Plan) -> Result<bool, EngineError> {
         let mut any = false;
-        for kind in KINDS {
-            let mut vrs = Vec::new();
-            let mut changed = Vec::new();
-            for (&i, value) in connections.iter().zip(values) {
-                if self.connections[i].kind == kind && last[i].as_ref() != Some(value) {
-                    vrs.push(self.connections[i].to.1);
-                    changed.push(value.clone());
-                    last[i] = Some(value.clone());
+        for g in &plan.inputs_of[receiver] {
+            let b = &mut plan.buffers;
+            b.value_references.clear();
+            b.reals.clear();
+            b.integers.clear();
+            b.booleans.clear();
+            b.strings.clear();
+            for (&vr, &k) in g.value_references.iter().zip(&g.slots) {
+                let value = &plan.read[k];
+                if plan.set[k].as_ref() == Some(value) {
+                    continue;
+                }
+                b.value_references.push(vr);
+                match value {
+                    Value::Real(x) => b.reals.push(*x),
+                    Value::Integer(i) => b.integers.push(*i),
+                    Value::Boolean(v) => b.booleans.push(*v),
+                    Value::String(s) => b.strings.push(s.clone()),
+                }
+                match &mut plan.set[k] {
+                    Some(old) => old.clone_from(value),
+                    none => *none = Some(value.clone()),
                 }
             }
-            if !vrs.is_empty() {
-                self.set_many(receiver, kind, &vrs, &changed)?;
-                any = true;
+            if b.value_references.is_empty() {
+                continue;
             }
+            any = true;
+            let component = &mut self.components[receiver];
+            let sim = &mut component.simulator;
+            let vrs = &b.value_references;
+            let r = match g.kind {
+                Kind::Real => sim.set_real(vrs, &b.reals),
+                Kind::Integer => sim.set_integer(vrs, &b.integers),
+                Kind::Boolean => sim.set_boolean(vrs, &b.booleans),
+                Kind::String => sim.set_string(vrs, &b.strings),
+            };
+            call(component, r)?;
         }
         Ok(any)
     }
 
-    /// Gauss-Seidel: inputs updated receiver by receiver (in [`Self::schedule`] order) from
+    /// Sampled data: inputs updated receiver by receiver (in [`Self::schedule`] order) from
     /// the latest outputs, passes repeated until no input changes. Returns the passes taken.
-    fn propagate_to_fixed_point(
-        &mut self,
-        schedule: &[(usize, Vec<usize>)],
-        last: &mut [Option<Value>],
-    ) -> Result<usize, EngineError> {
+    fn propagate_to_fixed_point(&mut self, plan: &mut Plan) -> Result<usize, EngineError> {
         for pass in 1..=MAX_PROPAGATION_PASSES {
             let mut changed = false;
-            for (receiver, incoming) in schedule {
-                let values = self.read_sources(incoming)?;
-                changed |= self.write_inputs(*receiver, incoming, &values, last)?;
+            for i in 0..plan.schedule.len() {
+                let receiver = plan.schedule[i];
+                self.read_groups(plan, Reads::SourcesOf(receiver))?;
+                changed |= self.write_inputs(receiver, plan)?;
             }
             if !changed {
                 return Ok(pass);
@@ -397,26 +877,11 @@ impl<'a, S: Simulator> Master<'a, S> {
         })
     }
 
-    /// Jacobi: every connected output read first, then every input set.
-    fn propagate_once(
-        &mut self,
-        schedule: &[(usize, Vec<usize>)],
-        last: &mut [Option<Value>],
-    ) -> Result<(), EngineError> {
-        let all: Vec<usize> = (0..self.connections.len()).collect();
-        let values = self.read_sources(&all)?;
-        for (receiver, incoming) in schedule {
-            let mine: Vec<Value> = incoming.iter().map(|&i| values[i].clone()).collect();
-            self.write_inputs(*receiver, incoming, &mine, last)?;
-        }
-        Ok(())
-    }
-
-    /// Moves what the simulators logged into the results (their buffers stay small).
-    fn collect_log(&mut self, t: f64, results: &mut Results) {
+    /// Moves what the simulators logged to the observer (their buffers stay small).
+    fn collect_log(&mut self, t: f64, observer: &mut dyn Observer) {
         for c in &mut self.components {
             for r in c.simulator.take_log() {
-                results.log.push(LogEntry {
+                observer.log(LogEntry {
                     time: t,
                     component: c.name.clone(),
                     status: r.status,
@@ -427,121 +892,116 @@ impl<'a, S: Simulator> Master<'a, S> {
         }
     }
 
-    fn record(&mut self, t: f64, results: &mut Results) -> Result<(), EngineError> {
-        let mut row = Vec::with_capacity(1 + self.externals.len() + self.probes.len());
-        row.push(Value::Real(t));
-        for e in &self.externals {
-            row.push(Value::Real((e.signal)(t)));
+    /// Fills the row's time, externals and the probes read from their simulators.
+    fn read_probes(&mut self, t: f64, plan: &mut Plan) -> Result<(), EngineError> {
+        plan.row[0] = Value::Real(t);
+        for (cell, value) in plan.row[1..].iter_mut().zip(&plan.external_values) {
+            *cell = Value::Real(*value);
         }
-        let mut values = vec![Value::Real(0.0); self.probes.len()];
-        for c in 0..self.components.len() {
-            for kind in KINDS {
-                let picked: Vec<usize> = (0..self.probes.len())
-                    .filter(|&i| self.probes[i].component == c && self.probes[i].kind == kind)
-                    .collect();
-                if picked.is_empty() {
-                    continue;
-                }
-                let vrs: Vec<u32> = picked
-                    .iter()
-                    .map(|&i| self.probes[i].value_reference)
-                    .collect();
-                for (i, v) in picked.into_iter().zip(self.get_many(c, kind, &vrs)?) {
-                    values[i] = v;
-                }
-            }
+        let first = 1 + self.externals.len();
+        for g in &plan.probe_reads {
+            get_group(
+                &mut self.components,
+                g,
+                &mut plan.buffers,
+                &mut plan.row[first..],
+            )?;
         }
-        row.extend(values);
-        results.rows.push(row);
         Ok(())
     }
 
-    /// Runs from `setup.start` to `setup.stop`. The simulators must be instantiated with their
-    /// parameters set; this sets up the experiment, initialises, steps and terminates.
-    pub fn run(&mut self, setup: &Setup) -> Result<Results, Failure> {
-        let mut results = Results {
-            columns: std::iter::once("time".to_string())
-                .chain(self.externals.iter().map(|e| e.name.clone()))
-                .chain(self.probes.iter().map(|p| p.name.clone()))
-                .collect(),
-            rows: Vec::new(),
-            log: Vec::new(),
-        };
-        let mut time = setup.start;
-        let outcome = self.run_inner(setup, &mut results, &mut time);
-        self.collect_log(time, &mut results);
-        match outcome {
-            Ok(()) => Ok(results),
-            Err(error) => Err(Failure {
-                time,
-                error: Box::new(error),
-                results,
-            }),
-        }
-    }
-
-    fn run_inner(
+    /// Fills the probes of connected inputs with the values set and hands the row over.
+    fn emit_row(
         &mut self,
-        setup: &Setup,
-        results: &mut Results,
-        time: &mut f64,
+        plan: &mut Plan,
+        observer: &mut dyn Observer,
     ) -> Result<(), EngineError> {
-        let Setup {
-            start, stop, step, ..
-        } = *setup;
-        if !(step > 0.0 && stop > start) {
-            return Err(EngineError::InvalidSetup { start, stop, step });
-        }
-        self.collect_log(start, results);
-        for c in &mut self.components {
-            let r = c.simulator.setup_experiment(start, Some(stop));
-            call(c, r)?;
-            let r = c.simulator.enter_initialization_mode();
-            call(c, r)?;
-        }
-        let schedule = self.schedule();
-        let mut last = vec![None; self.connections.len()];
-        self.set_externals(start)?;
-        // Initialisation always iterates: that is where algebraic dependencies settle.
-        self.propagate_to_fixed_point(&schedule, &mut last)?;
-        for c in &mut self.components {
-            let r = c.simulator.exit_initialization_mode();
-            call(c, r)?;
-        }
-
-        // t_k = start + k h, computed from k so that no rounding accumulates; the last step
-        // is shortened to land exactly on stop.
-        let tolerance = 1e-9 * step;
-        let mut k: u64 = 0;
-        loop {
-            let t = start + k as f64 * step;
-            let t = if t > stop - tolerance { stop } else { t };
-            *time = t;
-            self.set_externals(t)?;
-            match setup.algorithm {
-                Algorithm::GaussSeidel => {
-                    self.propagate_to_fixed_point(&schedule, &mut last)?;
-                }
-                Algorithm::Jacobi => self.propagate_once(&schedule, &mut last)?,
+        let first = 1 + self.externals.len();
+        for &(probe, connection) in &plan.probe_inputs {
+            if let Some(value) = &plan.set[connection] {
+                plan.row[first + probe].clone_from(value);
             }
-            self.record(t, results)?;
-            if t >= stop {
-                break;
-            }
-            let next = (start + (k + 1) as f64 * step).min(stop);
-            let next = if next > stop - tolerance { stop } else { next };
-            let h = next - t;
-            for c in &mut self.components {
-                let r = c.simulator.do_step(t, h);
-                call(c, r)?;
-            }
-            self.collect_log(next, results);
-            k += 1;
         }
-        for c in &mut self.components {
-            let r = c.simulator.terminate();
-            call(c, r)?;
-        }
+        observer.row(&plan.row)?;
         Ok(())
     }
+
+    fn record(
+        &mut self,
+        t: f64,
+        plan: &mut Plan,
+        observer: &mut dyn Observer,
+    ) -> Result<(), EngineError> {
+        self.read_probes(t, plan)?;
+        self.emit_row(plan, observer)
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Reads {
+    AllSources,
+    SourcesOf(usize),
+}
+
+/// One get call of the group's type into `out[slot]`, every Real checked finite.
+fn get_group<S: Simulator>(
+    components: &mut [Component<S>],
+    g: &Group,
+    b: &mut Buffers,
+    out: &mut [Value],
+) -> Result<(), EngineError> {
+    let component = &mut components[g.component];
+    let sim = &mut component.simulator;
+    let vrs = &g.value_references;
+    let n = vrs.len();
+    match g.kind {
+        Kind::Real => {
+            b.reals.resize(n, 0.0);
+            let r = sim.get_real(vrs, &mut b.reals[..n]);
+            call(component, r)?;
+            for ((&slot, &x), &vr) in g.slots.iter().zip(&b.reals).zip(vrs) {
+                if !x.is_finite() {
+                    return Err(EngineError::NonFinite {
+                        component: component.name.clone(),
+                        value_reference: vr,
+                        value: x,
+                    });
+                }
+                out[slot] = Value::Real(x);
+            }
+        }
+        Kind::Integer => {
+            b.integers.resize(n, 0);
+            let r = sim.get_integer(vrs, &mut b.integers[..n]);
+            call(component, r)?;
+            for (&slot, &i) in g.slots.iter().zip(&b.integers) {
+                out[slot] = Value::Integer(i);
+            }
+        }
+        Kind::Boolean => {
+            b.booleans.resize(n, false);
+            let r = sim.get_boolean(vrs, &mut b.booleans[..n]);
+            call(component, r)?;
+            for (&slot, &v) in g.slots.iter().zip(&b.booleans) {
+                out[slot] = Value::Boolean(v);
+            }
+        }
+        Kind::String => {
+            let r = sim.get_string(vrs);
+            let got = call(component, r)?;
+            if got.len() != n {
+                return Err(EngineError::Call {
+                    component: component.name.clone(),
+                    source: CallError::new(format!(
+                        "{} values returned for {n} value references",
+                        got.len()
+                    )),
+                });
+            }
+            for (&slot, s) in g.slots.iter().zip(got) {
+                out[slot] = Value::String(s);
+            }
+        }
+    }
+    Ok(())
 }

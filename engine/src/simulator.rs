@@ -71,6 +71,16 @@ fn unsupported(kind: &str) -> CallError {
     CallError::new(format!("this simulator has no {kind} variables"))
 }
 
+/// How a step ended when it did not fail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// The whole step was taken.
+    Completed,
+    /// The simulator ended the run (FMI 2.0: fmi2DoStep answered fmi2Discard and
+    /// fmi2GetBooleanStatus(fmi2Terminated) is true) after reaching `time`.
+    Terminated { time: f64 },
+}
+
 /// The status a message was logged with (FMI 2.0's fmi2Status).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Severity {
@@ -134,8 +144,8 @@ pub trait Simulator {
     ) -> Result<(), CallError> {
         Err(unsupported("String"))
     }
-    /// Advances from `time` by `step`.
-    fn do_step(&mut self, time: f64, step: f64) -> Result<(), CallError>;
+    /// Advances from `time` by `step`, or ends the run early at its own request.
+    fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, CallError>;
     fn terminate(&mut self) -> Result<(), CallError>;
     /// What the simulator logged since the last call.
     fn take_log(&mut self) -> Vec<LogLine>;

@@ -19,6 +19,8 @@ struct Mock {
     output: fn(f64, f64) -> f64,
     journal: Journal,
     fail_from: Option<f64>,
+    /// A step that would pass this time ends the run there instead.
+    end_at: Option<f64>,
     log: Vec<LogLine>,
 }
 
@@ -47,6 +49,7 @@ impl Mock {
             output,
             journal: journal.clone(),
             fail_from: None,
+            end_at: None,
             log: Vec::new(),
         }
     }
@@ -93,10 +96,19 @@ impl Simulator for Mock {
         self.note(format!("set {values:?}"));
         Ok(())
     }
-    fn do_step(&mut self, time: f64, step: f64) -> Result<(), CallError> {
+    fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, CallError> {
         self.note(format!("step {time} {step}"));
         if self.fail_from.is_some_and(|t| time >= t) {
             return Err(CallError::new(format!("cannot step at {time}")));
+        }
+        if let Some(end) = self.end_at.filter(|&end| time + step > end) {
+            self.state += self.input * (end - time);
+            self.log.push(LogLine {
+                status: Severity::Ok,
+                category: "logEvents".into(),
+                message: format!("end_at reached at {end}"),
+            });
+            return Ok(StepOutcome::Terminated { time: end });
         }
         self.state += self.input * step;
         self.steps += 1;
@@ -105,7 +117,7 @@ impl Simulator for Mock {
             category: "logEvents".into(),
             message: format!("stepped to {}", time + step),
         });
-        Ok(())
+        Ok(StepOutcome::Completed)
     }
     fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), CallError> {
         for (vr, v) in vrs.iter().zip(values.iter_mut()) {
@@ -201,12 +213,7 @@ fn typed_probe(component: usize, value_reference: u32, kind: Kind, name: &str) -
 }
 
 fn setup(stop: f64, step: f64, algorithm: Algorithm) -> Setup {
-    Setup {
-        start: 0.0,
-        stop,
-        step,
-        algorithm,
-    }
+    Setup::new(0.0, stop, step, algorithm)
 }
 
 fn master<'a>(components: Vec<Mock>, connections: Vec<Connection>) -> Master<'a, Mock> {
@@ -247,12 +254,9 @@ fn a_feedthrough_source_gets_its_inputs_before_it_is_read() {
             link((2, STATE), (1, U), false),
         ],
     );
-    let receivers: Vec<usize> = m.schedule().into_iter().map(|(r, _)| r).collect();
-    assert_eq!(receivers, vec![1, 0]);
+    assert_eq!(m.schedule(), vec![1, 0, 2]);
     m.probes = vec![probe(0, U, "x.u"), probe(1, U, "y.u")];
-    let results = m
-        .run(&setup(0.1, 0.1, Algorithm::GaussSeidel))
-        .expect("runs");
+    let results = m.run(&setup(0.1, 0.1, Algorithm::Sampled)).expect("runs");
     // at t = 0: y.u = z.state = 1.5 and x.u = 2 * 1.5, in one pass
     assert_eq!(results.column("x.u"), Some(vec![3.0, 3.0]));
     assert_eq!(results.column("y.u"), Some(vec![1.5, 1.5]));
@@ -276,7 +280,7 @@ fn initialisation_iterates_to_the_fixed_point_of_a_loop() {
     );
     m.probes = vec![probe(0, U, "a.u"), probe(1, U, "b.u")];
     let results = m
-        .run(&setup(0.2, 0.1, Algorithm::GaussSeidel))
+        .run(&setup(0.2, 0.1, Algorithm::Sampled))
         .expect("a settling loop runs");
     assert_eq!(results.column("a.u").map(|c| c[0]), Some(1.0));
     assert_eq!(results.column("b.u").map(|c| c[0]), Some(1.0));
@@ -302,7 +306,7 @@ fn a_loop_without_a_fixed_point_is_reported_as_algebraic() {
         ],
     );
     let failure = m
-        .run(&setup(1.0, 0.1, Algorithm::GaussSeidel))
+        .run(&setup(1.0, 0.1, Algorithm::Sampled))
         .expect_err("diverges");
     assert_eq!(
         *failure.error,
@@ -319,9 +323,7 @@ fn a_loop_without_a_fixed_point_is_reported_as_algebraic() {
 fn the_last_step_lands_exactly_on_the_stop_time() {
     let j = Journal::default();
     let mut m = master(vec![Mock::new("a", |_, s| s, &j)], Vec::new());
-    let results = m
-        .run(&setup(1.0, 0.3, Algorithm::GaussSeidel))
-        .expect("runs");
+    let results = m.run(&setup(1.0, 0.3, Algorithm::Sampled)).expect("runs");
     let times = results.column("time").expect("time");
     assert_eq!(times, vec![0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
     let steps: Vec<String> = j
@@ -362,7 +364,7 @@ fn a_failed_step_stops_the_run_and_keeps_what_was_recorded() {
         name: "drive".into(),
     }];
     let failure = m
-        .run(&setup(1.0, 0.1, Algorithm::GaussSeidel))
+        .run(&setup(1.0, 0.1, Algorithm::Sampled))
         .expect_err("fails at 0.5");
     assert_eq!(failure.time, 0.5);
     assert_eq!(
@@ -407,9 +409,7 @@ fn every_column_is_recorded_as_it_was_at_its_time_point() {
         probe(0, STATE, "a.state"),
         probe(0, FEEDTHROUGH, "a.out"),
     ];
-    let results = m
-        .run(&setup(0.3, 0.1, Algorithm::GaussSeidel))
-        .expect("runs");
+    let results = m.run(&setup(0.3, 0.1, Algorithm::Sampled)).expect("runs");
     assert_eq!(
         results.columns,
         vec!["time", "ramp", "b.u", "a.state", "a.out"]
@@ -469,7 +469,7 @@ fn jacobi_reads_every_output_before_setting_any_input() {
         m.run(&setup(0.2, 0.1, algorithm)).expect("runs")
     };
     let b = |r: &Results| r.column("b.u").expect("recorded");
-    assert_eq!(b(&run(Algorithm::GaussSeidel)), vec![1.0, 1.1, 1.2]);
+    assert_eq!(b(&run(Algorithm::Sampled)), vec![1.0, 1.1, 1.2]);
     assert_eq!(b(&run(Algorithm::Jacobi)), vec![1.0, 1.0, 1.1]);
 }
 
@@ -479,7 +479,7 @@ fn non_finite_outputs_and_bad_setups_are_refused() {
     let mut m = master(vec![Mock::new("a", |_, _| f64::NAN, &j)], Vec::new());
     m.probes = vec![probe(0, FEEDTHROUGH, "a.out")];
     let failure = m
-        .run(&setup(1.0, 0.5, Algorithm::GaussSeidel))
+        .run(&setup(1.0, 0.5, Algorithm::Sampled))
         .expect_err("NaN");
     assert!(matches!(
         *failure.error,
@@ -490,7 +490,7 @@ fn non_finite_outputs_and_bad_setups_are_refused() {
     ));
     let mut m = master(vec![Mock::new("a", |_, s| s, &j)], Vec::new());
     let failure = m
-        .run(&setup(1.0, 0.0, Algorithm::GaussSeidel))
+        .run(&setup(1.0, 0.0, Algorithm::Sampled))
         .expect_err("no step");
     assert!(matches!(*failure.error, EngineError::InvalidSetup { .. }));
 }
@@ -519,9 +519,7 @@ fn connections_and_recording_of_every_type() {
         typed_probe(1, TEXT_IN, Kind::String, "b.text"),
         typed_probe(0, STEPS, Kind::Integer, "a.steps"),
     ];
-    let results = m
-        .run(&setup(0.3, 0.1, Algorithm::GaussSeidel))
-        .expect("runs");
+    let results = m.run(&setup(0.3, 0.1, Algorithm::Sampled)).expect("runs");
     assert_eq!(
         results.values("b.count"),
         Some((0..4).map(Value::Integer).collect())
@@ -551,4 +549,202 @@ fn connections_and_recording_of_every_type() {
         .filter(|e| e.starts_with("b set integer"))
         .count();
     assert_eq!(integer_sets, 4);
+}
+
+/// The coupled pair of the scheme tests: a.state = x integrates a.u = y_b; b.state = z
+/// integrates b.u = x, and b's feedthrough output is y_b = -(z + d b.u), d = 0.5.
+fn scheme_pair(algorithm: Algorithm, order: Vec<usize>) -> Results {
+    let j = Journal::default();
+    let mut a = Mock::new("a", |_, s| s, &j);
+    a.state = 1.0;
+    let b = Mock::new("b", |u, s| -(s + 0.5 * u), &j);
+    let mut m = master(
+        vec![a, b],
+        vec![
+            link((0, STATE), (1, U), false),
+            link((1, FEEDTHROUGH), (0, U), true),
+        ],
+    );
+    m.probes = vec![
+        probe(0, STATE, "x"),
+        probe(1, STATE, "z"),
+        probe(0, U, "a.u"),
+        probe(1, U, "b.u"),
+        probe(1, FEEDTHROUGH, "y_b"),
+    ];
+    let mut s = setup(0.5, 0.1, algorithm);
+    s.order = order;
+    m.run(&s).expect("runs")
+}
+
+/// x_k, z_k and the inputs held over step k, by the recurrence of each scheme written out
+/// (h = 0.1, d = 0.5, x_0 = 1, z_0 = 0, initial inputs at their fixed point).
+fn scheme_by_hand(algorithm: Algorithm) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (h, d) = (0.1, 0.5);
+    let (mut x, mut z) = (vec![1.0], vec![0.0]);
+    let (mut au, mut bu) = (Vec::new(), Vec::new());
+    for k in 0..5 {
+        let (xk, zk) = (x[k], z[k]);
+        let x_prev = if k == 0 { xk } else { x[k - 1] };
+        let (u_a, x_next) = match algorithm {
+            Algorithm::Sampled | Algorithm::GaussSeidel => {
+                let u = -(zk + d * xk);
+                (u, xk + h * u)
+            }
+            Algorithm::Jacobi => {
+                let u = -(zk + d * x_prev);
+                (u, xk + h * u)
+            }
+        };
+        let u_b = if algorithm == Algorithm::GaussSeidel {
+            x_next
+        } else {
+            xk
+        };
+        au.push(u_a);
+        bu.push(u_b);
+        x.push(x_next);
+        z.push(zk + h * u_b);
+    }
+    // at the stop no step follows: Jacobi's last update reads b's output before b's input
+    // changes; the other two set the inputs to the outputs' fixed point there
+    bu.push(x[5]);
+    let x_for_b = if algorithm == Algorithm::Jacobi {
+        x[4]
+    } else {
+        x[5]
+    };
+    au.push(-(z[5] + d * x_for_b));
+    (x, z, au, bu)
+}
+
+#[test]
+fn the_three_schemes_follow_their_recurrences() {
+    let close = |a: &[f64], b: &[f64]| {
+        a.len() == b.len() && a.iter().zip(b).all(|(p, q)| (p - q).abs() <= 1e-15)
+    };
+    let mut finals = Vec::new();
+    for algorithm in Algorithm::ALL {
+        let r = scheme_pair(algorithm, Vec::new());
+        let (x, z, au, bu) = scheme_by_hand(algorithm);
+        let got = |n| r.column(n).expect("recorded");
+        assert!(
+            close(&got("x"), &x),
+            "{algorithm}: x {:?} vs {x:?}",
+            got("x")
+        );
+        assert!(
+            close(&got("z"), &z),
+            "{algorithm}: z {:?} vs {z:?}",
+            got("z")
+        );
+        // a recorded input is the value held over the step that starts at its row
+        assert!(
+            close(&got("a.u"), &au),
+            "{algorithm}: a.u {:?} vs {au:?}",
+            got("a.u")
+        );
+        assert!(
+            close(&got("b.u"), &bu),
+            "{algorithm}: b.u {:?} vs {bu:?}",
+            got("b.u")
+        );
+        finals.push(x[5]);
+    }
+    // the pair was chosen so that the schemes differ
+    assert!(finals[0] != finals[1] && finals[1] != finals[2] && finals[0] != finals[2]);
+}
+
+#[test]
+fn jacobi_records_the_output_that_was_passed_on() {
+    // y_b feeds through; Jacobi reads it before b's new input is set, and that read value is
+    // what a received: the recorded output must be it, not a re-read after the set.
+    let r = scheme_pair(Algorithm::Jacobi, Vec::new());
+    let y = r.column("y_b").expect("recorded");
+    let u = r.column("a.u").expect("recorded");
+    assert_eq!(y[..5], u[..5]);
+}
+
+#[test]
+fn gauss_seidel_steps_in_the_given_order() {
+    // feedthrough order: b (whose output feeds through) after a; the reverse order feeds a
+    // b's output at t_(k+1) instead, which is Sampled's x with z one step ahead.
+    assert_eq!(
+        scheme_pair(Algorithm::GaussSeidel, vec![0, 1]),
+        scheme_pair(Algorithm::GaussSeidel, Vec::new())
+    );
+    let reversed = scheme_pair(Algorithm::GaussSeidel, vec![1, 0]);
+    let (h, d) = (0.1f64, 0.5);
+    let (mut x, mut z) = (1.0f64, 0.0f64);
+    for _ in 0..5 {
+        z += h * x;
+        x += h * -(z + d * x);
+    }
+    let last = |n| *reversed.column(n).expect("recorded").last().expect("rows");
+    assert!((last("x") - x).abs() < 1e-15 && (last("z") - z).abs() < 1e-15);
+
+    let j = Journal::default();
+    let mut m = master(vec![Mock::new("a", |u, _| u, &j)], Vec::new());
+    let mut s = setup(1.0, 0.5, Algorithm::GaussSeidel);
+    s.order = vec![0, 0];
+    let failure = m.run(&s).expect_err("a repeated component");
+    assert!(matches!(*failure.error, EngineError::InvalidOrder { .. }));
+}
+
+#[test]
+fn a_requested_end_records_the_point_reached_and_terminates() {
+    for algorithm in Algorithm::ALL {
+        let j = Journal::default();
+        let mut a = Mock::new("a", |_, s| s, &j);
+        a.end_at = Some(0.25);
+        let mut m = master(vec![a, Mock::new("b", |_, s| s, &j)], Vec::new());
+        m.externals = vec![External {
+            to: (0, U),
+            signal: Box::new(|_| 2.0),
+            name: "two".into(),
+        }];
+        m.probes = vec![probe(0, STATE, "a.x")];
+        let r = m
+            .run(&setup(1.0, 0.1, algorithm))
+            .expect("an end is not a failure");
+        assert_eq!(
+            r.column("time"),
+            Some(vec![0.0, 0.1, 0.2, 0.25]),
+            "{algorithm}"
+        );
+        let x = r.column("a.x").expect("recorded");
+        assert!((x[3] - 0.5).abs() < 1e-15, "{algorithm}: {x:?}");
+        let end = r.termination.expect("the end is reported");
+        assert_eq!(
+            (end.component.as_str(), end.time, end.reason.as_deref()),
+            ("a", 0.25, Some("end_at reached at 0.25"))
+        );
+        assert!(
+            j.borrow().iter().any(|e| e == "b terminate"),
+            "{:?}",
+            j.borrow()
+        );
+    }
+}
+
+#[test]
+fn an_output_interval_records_every_nth_point_and_the_last() {
+    let j = Journal::default();
+    let mut m = master(vec![Mock::new("a", |_, s| s, &j)], Vec::new());
+    m.probes = vec![probe(0, STATE, "a.x")];
+    let mut s = setup(1.0, 0.1, Algorithm::Sampled);
+    s.output_every = 3;
+    let r = m.run(&s).expect("runs");
+    let t = r.column("time").expect("recorded");
+    let expected = [0.0, 0.3, 0.6, 0.9, 1.0];
+    assert!(
+        t.len() == 5 && t.iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-12),
+        "{t:?}"
+    );
+    s.output_every = 0;
+    let failure = m.run(&s).expect_err("no interval");
+    assert!(matches!(
+        *failure.error,
+        EngineError::InvalidOutputInterval(0)
+    ));
 }

@@ -1,7 +1,7 @@
 //! The imported FMI 2.0 slave as the engine's [`cosim::Simulator`].
 
-use super::{ImportError, Slave};
-use cosim::{CallError, LogLine, Simulator};
+use super::{ImportError, Slave, Status};
+use cosim::{CallError, LogLine, Simulator, StepOutcome};
 
 /// What the engine reports is prefixed with the component's name, which is the instance's
 /// name in every run the application assembles: the instance's own prefix is left out.
@@ -91,8 +91,20 @@ impl Simulator for Slave {
             .map_err(detail)
     }
 
-    fn do_step(&mut self, time: f64, step: f64) -> Result<(), CallError> {
-        Slave::do_step(self, time, step).map(drop).map_err(detail)
+    /// fmi2Discard with fmi2Terminated set is the FMU ending the run at its last successful
+    /// time (FMI 2.0, 4.2.3); any other Discard is a failed step.
+    fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, CallError> {
+        match Slave::do_step(self, time, step) {
+            Ok(_) => Ok(StepOutcome::Completed),
+            Err(ImportError::Call {
+                status: Status::Discard,
+                ..
+            }) if self.terminated().unwrap_or(false) => {
+                let reached = self.last_successful_time().map_err(detail)?;
+                Ok(StepOutcome::Terminated { time: reached })
+            }
+            Err(e) => Err(detail(e)),
+        }
     }
 
     fn terminate(&mut self) -> Result<(), CallError> {

@@ -424,6 +424,18 @@ impl Slave {
         self.check("fmi2SetRealInputDerivatives", code)
     }
 
+    /// fmi2GetBooleanStatus(fmi2Terminated): whether the FMU has ended the run (asked after
+    /// fmi2DoStep answered fmi2Discard).
+    pub fn terminated(&mut self) -> Result<bool, ImportError> {
+        let mut flag: Fmi2Boolean = FMI2_FALSE;
+        // SAFETY: `flag` is writable.
+        let code = unsafe {
+            (self.functions.get_boolean_status)(self.component, FMI2_TERMINATED, &mut flag)
+        };
+        self.check("fmi2GetBooleanStatus", code)
+            .map(|_| flag != FMI2_FALSE)
+    }
+
     pub fn last_successful_time(&mut self) -> Result<f64, ImportError> {
         let mut t = f64::NAN;
         // SAFETY: `t` is writable.

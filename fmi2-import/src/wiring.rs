@@ -14,8 +14,25 @@ pub enum ParameterValue {
     Boolean(bool),
     Integer(i64),
     Real(f64),
+    /// A String, or an Enumeration's item by name
+    String(String),
 }
 
+impl std::fmt::Display for ParameterValue {
+    /// As it is written in a scenario file.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParameterValue::Boolean(b) => write!(f, "{b}"),
+            ParameterValue::Integer(i) => write!(f, "{i}"),
+            ParameterValue::Real(x) => write!(f, "{x:?}"),
+            ParameterValue::String(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+/// Sets each value on the variable of its name, through the setter of the variable's declared
+/// type, after checking that the variable is a parameter and the value of its type; errors
+/// name `parameters.<component>.<name>`.
 pub fn set_parameters(
     fmu: &Fmu,
     slave: &mut Slave,
@@ -35,29 +52,51 @@ pub fn set_parameters(
                 variable.causality
             ));
         }
-        let vr = variable.value_reference;
-        let result = match (variable.kind(), value) {
-            (Some(ValueKind::Real), ParameterValue::Real(x)) => slave.set_real(&[vr], &[*x]),
-            (Some(ValueKind::Real), ParameterValue::Integer(i)) => {
-                slave.set_real(&[vr], &[*i as f64])
-            }
-            (Some(ValueKind::Integer), ParameterValue::Integer(i)) => {
-                let i = i32::try_from(*i)
-                    .map_err(|_| format!("{key} = {i}: out of the 32-bit integer range"))?;
-                slave.set_integer(&[vr], &[i])
-            }
-            (Some(ValueKind::Boolean), ParameterValue::Boolean(b)) => {
-                slave.set_boolean(&[vr], &[*b])
-            }
-            (kind, value) => {
-                return Err(format!(
-                    "{key} = {value:?}: '{name}' is {kind:?}, expected a value of that type"
-                ))
-            }
-        };
-        result.map_err(|e| format!("{key}: {e}"))?;
+        let typed = typed_value(&fmu.description, name, value)
+            .map_err(|e| format!("{key} = {value}: {e}"))?;
+        set_value(slave, variable.value_reference, &typed).map_err(|e| format!("{key}: {e}"))?;
     }
     Ok(())
+}
+
+/// A scenario's value as a value of the variable's declared type: a Real from a number (an
+/// integer is exact), an Integer from an integer in range, an Enumeration from an item's value
+/// or name, a Boolean from true or false, a String from a string.
+pub fn typed_value(
+    md: &ModelDescription,
+    name: &str,
+    value: &ParameterValue,
+) -> Result<cosim::Value, String> {
+    let v = md
+        .variable_by_name(name)
+        .ok_or_else(|| format!("{} has no variable '{name}'", md.model_name))?;
+    let is_enumeration = v.enumeration.is_some();
+    let expected = match v.kind() {
+        Some(ValueKind::Real) => "a Real (a number)",
+        Some(ValueKind::Integer) if is_enumeration => "an Enumeration (an item's value or name)",
+        Some(ValueKind::Integer) => "an Integer (a whole number, no decimal point)",
+        Some(ValueKind::Boolean) => "a Boolean (true or false)",
+        Some(ValueKind::String) => "a String (in quotes)",
+        None => return Err(format!("'{name}' has no type the master knows")),
+    };
+    let wrong = || format!("'{name}' is {expected}");
+    match (v.kind(), value) {
+        (Some(ValueKind::Real), ParameterValue::Real(x)) if x.is_finite() => {
+            Ok(cosim::Value::Real(*x))
+        }
+        (Some(ValueKind::Real), ParameterValue::Integer(i)) => Ok(cosim::Value::Real(*i as f64)),
+        (Some(ValueKind::Integer), ParameterValue::Integer(i)) => i32::try_from(*i)
+            .map(cosim::Value::Integer)
+            .map_err(|_| format!("{}, and {i} is outside the 32-bit range", wrong())),
+        (Some(ValueKind::Integer), ParameterValue::String(item)) if is_enumeration => {
+            parse_value(md, name, item)
+        }
+        (Some(ValueKind::Boolean), ParameterValue::Boolean(b)) => Ok(cosim::Value::Boolean(*b)),
+        (Some(ValueKind::String), ParameterValue::String(text)) => {
+            Ok(cosim::Value::String(text.clone()))
+        }
+        _ => Err(wrong()),
+    }
 }
 
 /// One connection of the same-name rule: the input `name` of component `to` fed by the output

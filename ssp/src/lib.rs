@@ -12,7 +12,7 @@ use fmi2_description::{Causality, ModelDescription, ValueKind};
 use fmi2_import::wiring::{
     feeds_through, instantiate_for_run, kind_of, same_name_links, set_parameters, ParameterValue,
 };
-use fmi2_import::Fmu;
+use fmi2_import::{Fmu, Slave};
 use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
     RealType, System, SystemStructureDescription, Unit, Units,
@@ -346,9 +346,12 @@ fn parameter_value(p: &ssd::Parameter, context: &str) -> Result<ParameterValue, 
         Ok(ParameterValue::Integer(i.value))
     } else if let Some(b) = &p.boolean {
         Ok(ParameterValue::Boolean(b.value))
+    } else if let Some(text) = p.string.as_ref().or(p.enumeration.as_ref()) {
+        // an Enumeration's value in SSP is its item's name
+        Ok(ParameterValue::String(text.value.clone()))
     } else {
         Err(format!(
-            "{context}: parameter '{}' is not Real, Integer or Boolean (String, Enumeration and Binary values are not supported)",
+            "{context}: parameter '{}' is Binary or has no value (Binary values are not supported)",
             p.name
         ))
     }
@@ -483,15 +486,22 @@ impl LoadedSystem {
     /// system inputs, every component output declared as a connector (as `component:name`)
     /// and every system output (by its name).
     pub fn run(&self, run: &SystemRun) -> Result<Results, Failure> {
-        let fail = |message: String| Failure {
-            time: 0.0,
+        let mut master = self.assemble(run).map_err(|message| Failure {
+            time: run.setup.start,
             error: Box::new(cosim::EngineError::Preparation(message)),
             results: Results::default(),
-        };
+        })?;
+        master.run(&run.setup)
+    }
+
+    /// The system's components instantiated and parameterised, its connections, inputs and
+    /// probes, ready to run: every error of the SSD, the parameters or the inputs is found
+    /// here, before a run starts.
+    pub fn assemble(&self, run: &SystemRun) -> Result<Master<'static, Slave>, String> {
         let system = &self.description.system;
         let mut components = Vec::new();
         for (name, fmu) in &self.components {
-            let mut slave = instantiate_for_run(fmu, name).map_err(fail)?;
+            let mut slave = instantiate_for_run(fmu, name)?;
             let mut values: BTreeMap<String, ParameterValue> = BTreeMap::new();
             for (_, variable, value) in self.bindings.iter().filter(|(c, _, _)| c == name) {
                 values.insert(variable.clone(), value.clone());
@@ -503,7 +513,7 @@ impl LoadedSystem {
                     .flatten()
                     .map(|(k, v)| (k.clone(), v.clone())),
             );
-            set_parameters(fmu, &mut slave, name, &values).map_err(fail)?;
+            set_parameters(fmu, &mut slave, name, &values)?;
             components.push(Component {
                 name: name.clone(),
                 simulator: slave,
@@ -553,23 +563,23 @@ impl LoadedSystem {
                 || c.integer_mapping.is_some()
                 || c.enumeration_mapping.is_some()
             {
-                return Err(fail(format!(
+                return Err(format!(
                     "connection {label}: transformations on connections are not supported"
-                )));
+                ));
             }
             match (&c.start_element, &c.end_element) {
                 (Some(from), Some(to)) => {
                     let source = variable(from, &c.start_connector, Causality::Output);
                     let target = variable(to, &c.end_connector, Causality::Input);
                     let (source, target) = (
-                        source.map_err(|e| fail(format!("connection {label}: {e}")))?,
-                        target.map_err(|e| fail(format!("connection {label}: {e}")))?,
+                        source.map_err(|e| format!("connection {label}: {e}"))?,
+                        target.map_err(|e| format!("connection {label}: {e}"))?,
                     );
                     if source.2 != target.2 {
-                        return Err(fail(format!(
+                        return Err(format!(
                             "connection {label}: joins a {:?} output to a {:?} input",
                             source.2, target.2
-                        )));
+                        ));
                     }
                     connections.push(Connection {
                         from: (source.0, source.1),
@@ -584,27 +594,27 @@ impl LoadedSystem {
                 }
                 (None, Some(to)) => {
                     if !declared_inputs.contains(&c.start_connector.as_str()) {
-                        return Err(fail(format!(
+                        return Err(format!(
                             "connection {label}: the system has no input connector '{}'",
                             c.start_connector
-                        )));
+                        ));
                     }
                     let Some(input) = run.inputs.iter().find(|i| i.connector == c.start_connector)
                     else {
                         let driven: Vec<&str> =
                             run.inputs.iter().map(|i| i.connector.as_str()).collect();
-                        return Err(fail(format!(
+                        return Err(format!(
                             "connection {label}: system input '{}' has no signal (this run drives {driven:?})",
                             c.start_connector
-                        )));
+                        ));
                     };
                     let target = variable(to, &c.end_connector, Causality::Input)
-                        .map_err(|e| fail(format!("connection {label}: {e}")))?;
+                        .map_err(|e| format!("connection {label}: {e}"))?;
                     if target.2 != Kind::Real {
-                        return Err(fail(format!(
+                        return Err(format!(
                             "connection {label}: a system input drives Real inputs only; '{}' is {:?}",
                             c.end_connector, target.2
-                        )));
+                        ));
                     }
                     let target = (target.0, target.1);
                     let signal = input.signal.clone();
@@ -622,7 +632,7 @@ impl LoadedSystem {
                 }
                 (Some(from), None) => {
                     let source = variable(from, &c.start_connector, Causality::Output)
-                        .map_err(|e| fail(format!("connection {label}: {e}")))?;
+                        .map_err(|e| format!("connection {label}: {e}"))?;
                     probes.push(Probe {
                         component: source.0,
                         value_reference: source.1,
@@ -631,9 +641,9 @@ impl LoadedSystem {
                     });
                 }
                 (None, None) => {
-                    return Err(fail(format!(
+                    return Err(format!(
                         "connection {label}: joins two connectors of the system itself"
-                    )))
+                    ))
                 }
             }
         }
@@ -658,12 +668,11 @@ impl LoadedSystem {
             }
         }
         component_probes.extend(probes);
-        let mut master = Master {
+        Ok(Master {
             components,
             connections,
             externals,
             probes: component_probes,
-        };
-        master.run(&run.setup)
+        })
     }
 }

@@ -175,7 +175,7 @@ def test_master_closed_loop_matches_the_python_reference(suspension, tmp_path, c
     assert road["kind"] == "paper-bump"
     assert road.get("a0", rp.PAPER_BUMP_A0) == rp.PAPER_BUMP_A0
     assert road.get("b0", rp.PAPER_BUMP_B0) == rp.PAPER_BUMP_B0
-    assert data.get("algorithm", "gauss-seidel") == "gauss-seidel"
+    assert data.get("algorithm", "sampled") == "sampled"
     params = data.get("parameters", {})
     controller_params = dict(params.get("controller", {}))
     plant_params = dict(params.get("plant", {}))

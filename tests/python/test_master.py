@@ -60,10 +60,13 @@ def run_master(suspension, args, cwd):
 # the master against an fmpy loop
 # --------------------------------------------------------------------------------------------
 def fmpy_loop(plant_env, ctrl_env, columns, stop_time, step, algorithm, active=True):
-    """The same system co-simulated by fmpy: at each t_k the road is set, then
-    gauss-seidel: controller inputs <- plant outputs, plant u <- controller u (the fixed point);
-    jacobi: every connected output read first, then every input set. Rows recorded after that,
-    then both FMUs step."""
+    """The same system co-simulated by fmpy, each scheme written out: at each t_k the road is
+    set, then
+    sampled: controller inputs <- plant outputs, plant u <- controller u (the fixed point),
+      the row recorded, both FMUs step from t_k;
+    jacobi: every connected output read, the row recorded, every input set, both step;
+    gauss-seidel: the row recorded, the plant fed the controller's u and stepped, then the
+      controller fed the plant's outputs at t_(k+1) and stepped."""
     plant = fs.Session(plant_env, "plant")
     plant.initialize({"actuator_enabled": active})
     ctrl = fs.Session(ctrl_env, "controller") if active else None
@@ -88,19 +91,31 @@ def fmpy_loop(plant_env, ctrl_env, columns, stop_time, step, algorithm, active=T
             t = min(k * step, stop_time)
             r = float(rp.paper_bump(t))
             plant.fmu.setReal(vr_road, [r])
-            if ctrl:
-                if algorithm == "gauss-seidel":
-                    ctrl.fmu.setReal(ctrl.vr(STATE), plant.fmu.getReal(plant.vr(STATE)))
-                    plant.fmu.setReal(vr_u_plant, ctrl.fmu.getReal(ctrl.vr(["valve.current"])))
-                else:
-                    y = plant.fmu.getReal(plant.vr(STATE))
-                    u = ctrl.fmu.getReal(ctrl.vr(["valve.current"]))
-                    ctrl.fmu.setReal(ctrl.vr(STATE), y)
-                    plant.fmu.setReal(vr_u_plant, u)
+            last = k == n
+            # at the stop no step follows: gauss-seidel sets the inputs as sampled does
+            scheme = "sampled" if algorithm == "gauss-seidel" and last else algorithm
+            if ctrl and scheme == "sampled":
+                ctrl.fmu.setReal(ctrl.vr(STATE), plant.fmu.getReal(plant.vr(STATE)))
+                plant.fmu.setReal(vr_u_plant, ctrl.fmu.getReal(ctrl.vr(["valve.current"])))
+            if ctrl and scheme == "jacobi":
+                y = plant.fmu.getReal(plant.vr(STATE))
+                u = ctrl.fmu.getReal(ctrl.vr(["valve.current"]))
+            # outputs as they are at t_k when the inputs of the step are decided
             rows.append([t, r] + [s.fmu.getReal([vr])[0] for s, vr in probes])
-            if k == n:
+            if ctrl and scheme == "jacobi":
+                ctrl.fmu.setReal(ctrl.vr(STATE), y)
+                plant.fmu.setReal(vr_u_plant, u)
+            if last:
                 break
             h = min((k + 1) * step, stop_time) - t
+            if ctrl and scheme == "gauss-seidel":
+                # the plant first (the controller's current feeds through), fed the
+                # controller's output at t_k; then the controller, fed the plant at t_(k+1)
+                plant.fmu.setReal(vr_u_plant, ctrl.fmu.getReal(ctrl.vr(["valve.current"])))
+                plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                ctrl.fmu.setReal(ctrl.vr(STATE), plant.fmu.getReal(plant.vr(STATE)))
+                ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                continue
             if ctrl:
                 ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
@@ -121,7 +136,7 @@ def envs(tmp_path_factory):
     return plant, ctrl
 
 
-@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+@pytest.mark.parametrize("algorithm", ["sampled", "jacobi", "gauss-seidel"])
 def test_master_agrees_with_an_fmpy_loop(suspension, envs, tmp_path, algorithm):
     scenario = tmp_path / "short.toml"
     scenario.write_text('description = "paper-bump, 3 s"\nduration = 3.0\nstep = 1e-3\n'

@@ -104,7 +104,7 @@ def test_every_step_ok_on_scenario(suspension, envs, tmp_path, scenario):  # noq
     plant_params = dict(params.get("plant", {}))
     ctrl_params = dict(params.get("controller", {}))
     active = bool(data.get("active", True))
-    assert data.get("algorithm", "gauss-seidel") == "gauss-seidel"
+    assert data.get("algorithm", "sampled") == "sampled"
     assert "connection" not in data and "fmus" not in data  # the plain wiring, our FMUs
 
     res = subprocess.run([suspension, "run", scenario, "--out", str(tmp_path), "--no-plot"],

@@ -258,7 +258,7 @@ fn run_master(bin: &Path, plant_fmu: &Path, controller_fmu: &Path) -> (Vec<Strin
     // [fmus] points the master at the very files the fmi crate loads (and keeps it from
     // repackaging the workspace's FMUs when their sources are newer).
     let toml = format!(
-        "duration = {STOP:?}\nstep = {STEP:?}\nalgorithm = \"gauss-seidel\"\n\
+        "duration = {STOP:?}\nstep = {STEP:?}\nalgorithm = \"sampled\"\n\
          passive_baseline = false\nrecord = [{}]\n\n[road]\nkind = \"paper-bump\"\n\n\
          [fmus]\nplant = {:?}\ncontroller = {:?}\n",
         record.join(", "),
