@@ -85,6 +85,8 @@ pub struct RunArgs {
     pub set: Vec<String>,
     pub plot: bool,
     pub input_file: Option<PathBuf>,
+    /// Seconds between the CSV's rows (a whole multiple of the step); default: the step
+    pub output_interval: Option<f64>,
 }
 
 /// The model description of a scenario's component, to parse `--set` values by their
@@ -239,58 +241,128 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
     let with_plot = args.plot;
     let dir = out.join(&scenario.name);
 
+    let steps = (scenario.duration / scenario.step).ceil().max(1.0);
+    let csv_every = match args.output_interval {
+        None => 1,
+        Some(interval) => {
+            let every = (interval / scenario.step).round();
+            if !(interval.is_finite()
+                && every >= 1.0
+                && (every * scenario.step - interval).abs() <= 1e-9 * interval)
+            {
+                return Err(format!(
+                    "--output-interval {interval}: expected a whole multiple of the step ({} s)",
+                    scenario.step
+                ));
+            }
+            every as u64
+        }
+    };
+    // the figure needs no more than ~20 000 points a series
+    let keep_every = (steps / 20_000.0).ceil().max(1.0) as u64;
+
     let mut failures = Vec::new();
-    let mut finish = |label: &str, result: Result<Results, cosim::Failure>| {
-        let results = match result {
-            Ok(r) => r,
-            Err(f) => {
-                failures.push(format!("{}: {label} run {f}", path.display()));
-                f.results
+    // Each run streamed: its rows to <label>.csv as they are made, the measures taken from
+    // every row, a thinned copy kept for the figure; memory stays flat in the run's length.
+    let mut streamed = |label: &str, active: bool| -> Option<(Results, Option<Measures>)> {
+        let (mut master, setup) = match crate::system::assemble(&scenario, active) {
+            Ok(assembled) => assembled,
+            Err(e) => {
+                failures.push(format!("{}: {label} run: {e}", path.display()));
+                return None;
             }
         };
-        if results.rows.is_empty() {
+        let file = dir.join(format!("{label}.csv"));
+        let csv = match crate::recording::CsvFile::create(&file) {
+            Ok(csv) => csv,
+            Err(e) => {
+                failures.push(e);
+                return None;
+            }
+        };
+        let log = dir.join(format!("{label}.log"));
+        let recorder = crate::recording::Recorder::new(
+            csv,
+            crate::recording::Progress::new(setup.start, setup.stop),
+            false,
+        )
+        .csv_every(csv_every)
+        .keeping_every(keep_every)
+        .log_to(&log);
+        let mut recorder = match recorder {
+            Ok(r) if suspension => r.with_measures(),
+            Ok(r) => r,
+            Err(e) => {
+                failures.push(e);
+                return None;
+            }
+        };
+        let outcome = master.stream(&setup, &mut recorder);
+        let finished = match recorder.finish() {
+            Ok(f) => f,
+            Err(e) => {
+                failures.push(e);
+                return None;
+            }
+        };
+        let mut results = finished.kept.unwrap_or_default();
+        match outcome {
+            Ok(cosim::Outcome {
+                termination: Some(end),
+                ..
+            }) => {
+                sayln!(
+                    "  {label}: {} ended the run at t = {} s{}",
+                    end.component,
+                    end.time,
+                    end.reason
+                        .as_deref()
+                        .map(|r| format!(": {r}"))
+                        .unwrap_or_default()
+                );
+                results.termination = Some(Box::new(end));
+            }
+            Ok(_) => {}
+            Err(stopped) => failures.push(format!("{}: {label} run {stopped}", path.display())),
+        }
+        if finished.rows == 0 {
             return None;
         }
-        let file = dir.join(format!("{label}.csv"));
-        if let Err(e) = write_text(&file, &results.to_csv()) {
-            failures.push(e);
-        }
-        let warnings = results
-            .log
-            .iter()
-            .filter(|l| l.status == cosim::Severity::Warning)
-            .count();
-        let log = dir.join(format!("{label}.log"));
-        let text: String = results.log.iter().map(|l| format!("{l}\n")).collect();
-        if let Err(e) = write_text(&log, &text) {
-            failures.push(e);
-        }
-        if warnings > 0 {
+        if finished.warnings > 0 {
             sayln!(
-                "  {label}: {warnings} warnings from the FMUs, see {}",
+                "  {label}: {} warnings from the FMUs, see {}",
+                finished.warnings,
                 log.display()
             );
         }
-        Some(results)
+        // a run that stopped before its first step has nothing to measure
+        let measures = match finished.measures {
+            Some(Ok(m)) if results.rows.len() > 1 => Some(m),
+            Some(Err(e)) => {
+                failures.push(format!("{}: {label} run: {e}", path.display()));
+                None
+            }
+            _ => None,
+        };
+        Some((results, measures))
     };
     let active = if scenario.active {
-        finish("active", run_scenario(&scenario, true))
+        streamed("active", true)
     } else {
         None
     };
     let passive = if scenario.passive_baseline || !scenario.active {
-        finish("passive", run_scenario(&scenario, false))
+        streamed("passive", false)
     } else {
         None
     };
-    let measures = |r: &Option<Results>| -> Result<Option<Measures>, String> {
-        // a run that stopped before its first step has nothing to measure
-        r.as_ref()
-            .filter(|r| suspension && r.rows.len() > 1)
-            .map(Measures::of)
-            .transpose()
-    };
-    let report = Report::new(&scenario, measures(&active)?, measures(&passive)?);
+    let (active, active_measures) = active.unzip();
+    let (passive, passive_measures) = passive.unzip();
+    let report = Report::new(
+        &scenario,
+        active_measures.flatten(),
+        passive_measures.flatten(),
+    );
     say!("{}", report.table());
     if let Some(outputs) = active.as_ref().and_then(system_outputs) {
         say!("{outputs}");
@@ -658,9 +730,8 @@ fn assemble_fmu(
     use fmi2_description::{Causality, ValueKind};
     use fmi2_import::Fmu;
     let fmu = Fmu::load(&args.path).map_err(|e| e.to_string())?;
-    let mut slave = fmu
-        .instantiate(fmu.model_name(), true)
-        .map_err(|e| e.to_string())?;
+    // every category but the per-call trace; --fmi-logging adds that
+    let mut slave = fmi2_import::wiring::instantiate_for_run(&fmu, fmu.model_name())?;
     if args.fmi_logging {
         slave
             .set_debug_logging(true, &[])
@@ -906,7 +977,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
     );
     let outcome = master.stream(&setup, &mut recorder);
     let warnings = recorder.warnings();
-    let (rows, log) = recorder.finish()?;
+    let crate::recording::Finished { rows, log, .. } = recorder.finish()?;
     sayln!("{rows} rows written to {}", args.output_file.display());
     if warnings > 0 && !args.fmi_logging {
         sayln!("  {warnings} warnings from the FMU (--fmi-logging prints the log)");

@@ -52,6 +52,10 @@ enum Command {
         /// (repeatable; the value is parsed by the variable's declared type)
         #[arg(long = "set", value_name = "COMPONENT:NAME=VALUE")]
         set: Vec<String>,
+        /// Seconds between the rows of the CSV files, a whole multiple of the step (the
+        /// measures still use every step); default: the step
+        #[arg(long)]
+        output_interval: Option<f64>,
         /// Skip the figure
         #[arg(long)]
         no_plot: bool,
@@ -228,6 +232,7 @@ fn main() -> ExitCode {
             algorithm,
             order,
             set,
+            output_interval,
             no_plot,
             input_file,
         } => run(&RunArgs {
@@ -241,6 +246,7 @@ fn main() -> ExitCode {
             set,
             plot: !no_plot,
             input_file,
+            output_interval,
         }),
         Command::PaperBump { out } => run(&RunArgs {
             scenario: "paper-bump".into(),

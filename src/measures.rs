@@ -1,7 +1,7 @@
 //! The performance measures of docs/model.md, from a run's recorded columns.
 
-use cosim::Results;
-use fmu_measures::measures::{over_run, Sample};
+use cosim::{Results, Value};
+use fmu_measures::measures::{Running, Sample};
 use serde::Serialize;
 
 const BODY_ACCELERATION: &str = "plant:body.acceleration";
@@ -54,40 +54,76 @@ pub struct Measures {
     pub body_position_max: f64,
 }
 
-fn column(results: &Results, name: &str) -> Result<Vec<f64>, String> {
-    results
-        .column(name)
-        .ok_or_else(|| format!("the run did not record {name}"))
+/// The measures taken row by row as a run makes them ([`cosim::Observer::row`]'s rows), so
+/// that a streamed run keeps no column in memory; [`Measures::of`] feeds a kept run through it.
+pub struct RunningMeasures {
+    /// Column of time and of each required input; the controller's two, when recorded.
+    required: Option<[usize; 8]>,
+    optional: [Option<usize>; 2],
+    missing: Option<String>,
+    running: Running,
+    final_estimate: Option<f64>,
 }
 
-impl Measures {
-    /// From a run's recorded columns, by the running measures of the SuspensionMeasures FMU
-    /// (fmu_measures::measures::over_run): one implementation for the FMU and the reports.
-    pub fn of(results: &Results) -> Result<Measures, String> {
-        let times = column(results, "time")?;
-        let acceleration = column(results, BODY_ACCELERATION)?;
-        let deflection = column(results, SUSPENSION_DEFLECTION)?;
-        let tyre = column(results, TYRE_DEFLECTION)?;
-        let load = column(results, TYRE_LOAD_RATIO)?;
-        let travel = column(results, TRAVEL_RATIO)?;
-        let force = column(results, ACTUATOR_FORCE)?;
-        let position = column(results, BODY_POSITION)?;
-        let current = results.column(VALVE_CURRENT);
-        let estimate = results.column(ESTIMATE);
-        let samples: Vec<Sample> = (0..times.len())
-            .map(|k| Sample {
-                body_acceleration: acceleration[k],
-                body_position: position[k],
-                suspension_deflection: deflection[k],
-                tyre_deflection: tyre[k],
-                actuator_force: force[k],
-                valve_current: current.as_ref().map_or(0.0, |c| c[k]),
-                estimate: estimate.as_ref().map_or(0.0, |e| e[k]),
-                dynamic_tyre_load_ratio: load[k],
-                travel_ratio: travel[k],
-            })
-            .collect();
-        let m = over_run(&times, &samples);
+impl RunningMeasures {
+    /// For rows of these columns; a required input missing is reported by [`Self::measures`].
+    pub fn new(columns: &[String]) -> RunningMeasures {
+        let find = |name: &str| columns.iter().position(|c| c == name);
+        let names = [
+            "time",
+            BODY_ACCELERATION,
+            SUSPENSION_DEFLECTION,
+            TYRE_DEFLECTION,
+            TYRE_LOAD_RATIO,
+            TRAVEL_RATIO,
+            ACTUATOR_FORCE,
+            BODY_POSITION,
+        ];
+        let mut required = [0; 8];
+        let mut missing = None;
+        for (slot, name) in required.iter_mut().zip(names) {
+            match find(name) {
+                Some(i) => *slot = i,
+                None => {
+                    missing.get_or_insert_with(|| format!("the run did not record {name}"));
+                }
+            }
+        }
+        RunningMeasures {
+            required: missing.is_none().then_some(required),
+            optional: [find(VALVE_CURRENT), find(ESTIMATE)],
+            missing,
+            running: Running::new(),
+            final_estimate: None,
+        }
+    }
+
+    /// One row, a value per column.
+    pub fn push(&mut self, row: &[Value]) {
+        let Some(ix) = self.required else { return };
+        let at = |i: usize| row.get(i).and_then(Value::as_f64).unwrap_or(f64::NAN);
+        let optional = |i: Option<usize>| i.map(at);
+        let estimate = optional(self.optional[1]);
+        let sample = Sample {
+            body_acceleration: at(ix[1]),
+            suspension_deflection: at(ix[2]),
+            tyre_deflection: at(ix[3]),
+            dynamic_tyre_load_ratio: at(ix[4]),
+            travel_ratio: at(ix[5]),
+            actuator_force: at(ix[6]),
+            body_position: at(ix[7]),
+            valve_current: optional(self.optional[0]).unwrap_or(0.0),
+            estimate: estimate.unwrap_or(0.0),
+        };
+        self.running.push(at(ix[0]), &sample);
+        self.final_estimate = estimate;
+    }
+
+    pub fn measures(&self) -> Result<Measures, String> {
+        if let Some(missing) = &self.missing {
+            return Err(missing.clone());
+        }
+        let m = &self.running.accumulated;
         Ok(Measures {
             rms_body_acceleration: m.rms_body_acceleration(),
             peak_body_acceleration: m.peak_body_acceleration,
@@ -99,10 +135,22 @@ impl Measures {
             rms_dynamic_tyre_load_ratio: m.rms_tyre_load_ratio(),
             peak_actuator_force: m.peak_actuator_force,
             peak_valve_current: m.peak_valve_current,
-            final_estimate: estimate.and_then(|e| e.last().copied()),
+            final_estimate: self.final_estimate,
             body_position_min: m.body_position_min,
             body_position_max: m.body_position_max,
         })
+    }
+}
+
+impl Measures {
+    /// From a run's recorded rows, by the running measures of the SuspensionMeasures FMU
+    /// (fmu_measures::measures::Running): one implementation for the FMU and the reports.
+    pub fn of(results: &Results) -> Result<Measures, String> {
+        let mut running = RunningMeasures::new(&results.columns);
+        for row in &results.rows {
+            running.push(row);
+        }
+        running.measures()
     }
 
     /// (label, unit, value) rows for the report table.

@@ -624,6 +624,7 @@ impl<'a, S: Simulator> Master<'a, S> {
             let r = c.simulator.exit_initialization_mode();
             call(c, r)?;
         }
+        self.collect_log(start, observer);
 
         // t_k = start + k h, computed from k so that no rounding accumulates; the last step
         // is shortened to land exactly on stop.

@@ -176,21 +176,55 @@ fn wk_sections() -> [Section; 4] {
 /// step with the acceleration held from the step's start. The master's reports use this, so
 /// the FMU and the reports cannot disagree.
 pub fn over_run(times: &[f64], samples: &[Sample]) -> Accumulated {
-    let filter = WkFilter::new();
-    let mut accumulated = Accumulated::default();
-    let mut state = [0.0; WK_ORDER];
-    let mut held: Option<HeldStep> = None;
-    for k in 1..times.len().min(samples.len()) {
-        let h = times[k] - times[k - 1];
-        let step = match held.take() {
-            Some(step) if step.h == h => step,
-            _ => filter.discretise(h),
-        };
-        state = step.advance(&state, samples[k - 1].body_acceleration);
-        held = Some(step);
-        accumulated = accumulated.with(&samples[k], filter.output(&state));
+    let mut running = Running::new();
+    for (&t, s) in times.iter().zip(samples) {
+        running.push(t, s);
     }
-    accumulated
+    running.accumulated
+}
+
+/// [`over_run`] one point at a time, for a run whose points are not kept.
+pub struct Running {
+    filter: WkFilter,
+    state: [f64; WK_ORDER],
+    held: Option<HeldStep>,
+    last: Option<(f64, f64)>,
+    pub accumulated: Accumulated,
+}
+
+impl Running {
+    pub fn new() -> Running {
+        Running {
+            filter: WkFilter::new(),
+            state: [0.0; WK_ORDER],
+            held: None,
+            last: None,
+            accumulated: Accumulated::default(),
+        }
+    }
+
+    /// The sample at time `t`; the first point pushed is the start, which adds nothing.
+    pub fn push(&mut self, t: f64, sample: &Sample) {
+        if let Some((t_prev, acceleration_prev)) = self.last {
+            let h = t - t_prev;
+            let step = match self.held.take() {
+                Some(step) if step.h == h => step,
+                _ => self.filter.discretise(h),
+            };
+            self.state = step.advance(&self.state, acceleration_prev);
+            self.held = Some(step);
+            self.accumulated = self
+                .accumulated
+                .with(sample, self.filter.output(&self.state));
+        }
+        self.last = Some((t, sample.body_acceleration));
+    }
+}
+
+impl Default for Running {
+    fn default() -> Self {
+        Running::new()
+    }
 }
 
 type WkMatrix = SMatrix<f64, WK_ORDER, WK_ORDER>;
