@@ -38,9 +38,11 @@ enum Command {
         out: PathBuf,
         /// Seconds to run, replacing the scenario's duration
         #[arg(long)]
+        #[arg(allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Communication step [s], replacing the scenario's
         #[arg(long)]
+        #[arg(allow_negative_numbers = true)]
         step: Option<f64>,
         /// Co-simulation scheme, replacing the scenario's
         #[arg(long, value_parser = parse_algorithm)]
@@ -55,6 +57,7 @@ enum Command {
         /// Seconds between the rows of the CSV files, a whole multiple of the step (the
         /// measures still use every step); default: the step
         #[arg(long)]
+        #[arg(allow_negative_numbers = true)]
         output_interval: Option<f64>,
         /// Skip the figure
         #[arg(long)]
@@ -79,6 +82,7 @@ enum Command {
             value_delimiter = ',',
             default_value = "5e-3,2e-3,1e-3,5e-4,2e-4,1e-4,5e-5"
         )]
+        #[arg(allow_negative_numbers = true)]
         steps: Vec<f64>,
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -100,11 +104,14 @@ enum Command {
         classes: Vec<char>,
         /// [m/s]
         #[arg(long, value_delimiter = ',', default_value = "10,20,30")]
+        #[arg(allow_negative_numbers = true)]
         speeds: Vec<f64>,
         #[arg(long, value_delimiter = ',', default_value = "0.5,1,2")]
+        #[arg(allow_negative_numbers = true)]
         thetas: Vec<f64>,
         /// seconds per run, replacing the scenario's
         #[arg(long)]
+        #[arg(allow_negative_numbers = true)]
         duration: Option<f64>,
         /// threads (0: all cores)
         #[arg(long, default_value_t = 0)]
@@ -127,9 +134,11 @@ enum Command {
     LimitCycle {
         /// step height [m]
         #[arg(long, default_value_t = 1e-5)]
+        #[arg(allow_negative_numbers = true)]
         height: f64,
         /// [s]
         #[arg(long, default_value_t = 10.0)]
+        #[arg(allow_negative_numbers = true)]
         duration: f64,
         #[arg(long, default_value = "out/limit-cycle")]
         out: PathBuf,
@@ -148,16 +157,20 @@ enum Command {
         fmu: PathBuf,
         /// [s]; default: the DefaultExperiment's, else 0
         #[arg(long)]
+        #[arg(allow_negative_numbers = true)]
         start_time: Option<f64>,
         /// [s]; default: the DefaultExperiment's, else 1
         #[arg(long, visible_alias = "stop")]
+        #[arg(allow_negative_numbers = true)]
         stop_time: Option<f64>,
         /// Communication step [s]; default: the DefaultExperiment's, else 1e-3 (for an .ssp
         /// the finest of its FMUs')
         #[arg(long, visible_alias = "step")]
+        #[arg(allow_negative_numbers = true)]
         step_size: Option<f64>,
         /// Seconds between rows of the output, a whole multiple of the step; default: the step
         #[arg(long)]
+        #[arg(allow_negative_numbers = true)]
         output_interval: Option<f64>,
         /// Start values as pairs NAME VALUE (for an .ssp COMPONENT:NAME VALUE), of any type:
         /// a Real, an Integer, an Enumeration's value or item name, a Boolean (true/false), a
@@ -220,8 +233,65 @@ fn start_value_pairs(pairs: &[String], set: &[String]) -> Result<Vec<(String, St
     Ok(out)
 }
 
+/// `--start-values a -1e-1 b x` as `--set a=-1e-1 --set b=x`: clap takes `-1e-1` for a flag
+/// (it recognises only plain negative numbers), and a pair's value may be anything; a name
+/// never starts with `-`. A name without a value is left for the parser to refuse.
+fn start_values_as_sets(args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsString> {
+    let mut out = Vec::with_capacity(args.len());
+    let mut rest = args.into_iter().peekable();
+    while let Some(arg) = rest.next() {
+        if arg != "--start-values" {
+            out.push(arg);
+            continue;
+        }
+        let mut pairs = 0;
+        while let Some(name) = rest.next_if(|a| !a.to_string_lossy().starts_with('-')) {
+            let Some(value) = rest.next() else {
+                out.push("--start-values".into());
+                out.push(name);
+                break;
+            };
+            let mut set = name;
+            set.push("=");
+            set.push(value);
+            out.push("--set".into());
+            out.push(set);
+            pairs += 1;
+        }
+        if pairs == 0 {
+            out.push(arg);
+        }
+    }
+    out
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse_from(start_values_as_sets(std::env::args_os().collect())) {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
+                // help and version go to stdout; a closed pipe is no error
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // one line on stderr, exit code 1, like every other error of the command
+            let text = e.render().to_string();
+            let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+            let mut message = lines.next().unwrap_or("error: bad arguments").to_string();
+            if message.ends_with(':') {
+                // "the following required arguments were not provided:" and their names
+                if let Some(next) = lines.next().filter(|l| !l.starts_with("Usage")) {
+                    message = format!("{message} {next}");
+                }
+            }
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                message = "error: no command given".into();
+            }
+            eprintln!("{message} (see --help)");
+            return ExitCode::FAILURE;
+        }
+    };
     let result = match cli.command {
         Command::Run {
             scenario,
