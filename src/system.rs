@@ -134,7 +134,7 @@ fn setup(scenario: &Scenario, components: &[&str]) -> Result<Setup, String> {
 /// Assembles every run the scenario makes (the active system and the passive baseline) and
 /// drops them: an FMU that does not load, a parameter of the wrong type, an unknown recorded
 /// name or connection is then one error, said once, before any output is written.
-pub fn check_runs(scenario: &Scenario) -> Result<(), String> {
+pub fn check_runs(scenario: &Scenario) -> Result<(), AssembleError> {
     if scenario.active {
         assemble(scenario, true)?;
     }
@@ -144,15 +144,34 @@ pub fn check_runs(scenario: &Scenario) -> Result<(), String> {
     Ok(())
 }
 
+/// Why a run could not be assembled: the scenario's fault or an FMU's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AssembleError {
+    /// The scenario asks for what the FMUs do not have or allow: a parameter (unknown, of
+    /// another type, out of range), a recorded name, a connection, an order, an input column.
+    #[error("{0}")]
+    Scenario(String),
+    /// An FMU or SSP system that cannot be loaded or instantiated, or lacks what a scenario
+    /// run needs of it (the road input, the outputs the measures read).
+    #[error("{0}")]
+    Fmu(String),
+}
+
+impl From<AssembleError> for String {
+    fn from(e: AssembleError) -> String {
+        e.to_string()
+    }
+}
+
 /// An assembled run: its master and its setup.
 pub type Assembled = (Master<'static, fmi2_import::Slave>, Setup);
 
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario and runs it, active
 /// (`active`) or passive.
 pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim::Failure> {
-    let (mut master, setup) = assemble(scenario, active).map_err(|message| cosim::Failure {
+    let (mut master, setup) = assemble(scenario, active).map_err(|e| cosim::Failure {
         time: 0.0,
-        error: Box::new(cosim::EngineError::Preparation(message)),
+        error: Box::new(cosim::EngineError::Preparation(e.to_string())),
         results: Results::default(),
     })?;
     master.run(&setup)
@@ -160,17 +179,21 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
 
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario's active or passive
 /// run.
-pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> {
-    let fail = |message: String| message;
+pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, AssembleError> {
+    use AssembleError::{Fmu as FmuFault, Scenario as ScenarioFault};
     if let Some(ssp) = &scenario.fmus.system {
-        let system = ssp::LoadedSystem::load(ssp)?;
+        let system = ssp::LoadedSystem::load(ssp).map_err(FmuFault)?;
         if active {
-            let run = system_run(&system, scenario)?;
-            return Ok((system.assemble(&run)?, run.setup));
+            let run = system_run(&system, scenario).map_err(ScenarioFault)?;
+            let master = system.assemble(&run).map_err(|e| match e {
+                ssp::AssembleError::Parameter(m) => ScenarioFault(m),
+                ssp::AssembleError::System(m) => FmuFault(m),
+            })?;
+            return Ok((master, run.setup));
         }
         // the passive baseline: the system's plant alone
         let plant = system.fmu(PLANT).ok_or_else(|| {
-            fail(format!(
+            FmuFault(format!(
                 "{}: no component '{PLANT}' to run as the passive baseline",
                 ssp.display()
             ))
@@ -183,7 +206,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
     let needs_defaults =
         scenario.fmus.plant.is_none() || (active && scenario.fmus.controller.is_none());
     let defaults = if needs_defaults {
-        Some(default_fmus().map_err(fail)?)
+        Some(default_fmus().map_err(FmuFault)?)
     } else {
         None
     };
@@ -199,9 +222,9 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
         .clone()
         .or_else(|| defaults.as_ref().map(|d| d.1.clone()))
         .unwrap_or_default();
-    let plant = Fmu::load(&plant_path).map_err(|e| fail(e.to_string()))?;
+    let plant = Fmu::load(&plant_path).map_err(|e| FmuFault(e.to_string()))?;
     let controller = if active {
-        Some(Fmu::load(&controller_path).map_err(|e| fail(e.to_string()))?)
+        Some(Fmu::load(&controller_path).map_err(|e| FmuFault(e.to_string()))?)
     } else {
         None
     };
@@ -214,7 +237,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
 
     let mut components = Vec::new();
     for (fmu, name) in fmus.iter().zip(&names) {
-        let mut slave = instantiate_for_run(fmu, name).map_err(fail)?;
+        let mut slave = instantiate_for_run(fmu, name).map_err(FmuFault)?;
         let mut params = if *name == PLANT {
             scenario.parameters.plant.clone()
         } else {
@@ -231,7 +254,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
                 ParameterValue::Boolean(active),
             );
         }
-        set_parameters(fmu, &mut slave, name, &params).map_err(fail)?;
+        set_parameters(fmu, &mut slave, name, &params).map_err(ScenarioFault)?;
         components.push(Component {
             name: name.to_string(),
             simulator: slave,
@@ -279,10 +302,10 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
             if !active && (c.from.starts_with(CONTROLLER) || c.to.starts_with(CONTROLLER)) {
                 continue;
             }
-            return Err(fail(from.err().or(to.err()).unwrap_or_default()));
+            return Err(ScenarioFault(from.err().or(to.err()).unwrap_or_default()));
         };
         if from.2 != to.2 {
-            return Err(fail(format!(
+            return Err(ScenarioFault(format!(
                 "{ctx}: {} is {:?} and {} is {:?}; a connection joins variables of one type",
                 c.from, from.2, c.to, to.2
             )));
@@ -302,7 +325,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
     let road: Road = scenario.road.build();
     let road_vr = plant
         .variable(ROAD_INPUT)
-        .map_err(|e| fail(e.to_string()))?
+        .map_err(|e| FmuFault(e.to_string()))?
         .0;
     let externals = vec![External {
         to: (0, road_vr),
@@ -336,12 +359,12 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
                 [one] => format!("{one}:{qualified}"),
                 [] if !active => continue,
                 [] => {
-                    return Err(fail(format!(
+                    return Err(ScenarioFault(format!(
                         "{ctx} = \"{qualified}\": no component has this output"
                     )))
                 }
                 _ => {
-                    return Err(fail(format!(
+                    return Err(ScenarioFault(format!(
                     "{ctx} = \"{qualified}\": ambiguous, write component:{qualified} ({owners:?})"
                 )))
                 }
@@ -354,7 +377,8 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
             continue;
         }
         let (component, value_reference, kind) =
-            variable_ref(&fmus, &names, &qualified, Causality::Output, &ctx).map_err(fail)?;
+            variable_ref(&fmus, &names, &qualified, Causality::Output, &ctx)
+                .map_err(ScenarioFault)?;
         probes.push(Probe {
             component,
             value_reference,
@@ -372,7 +396,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
         }
         let ctx = format!("measure input {i}");
         let (component, value_reference, kind) =
-            variable_ref(&fmus, &names, qualified, Causality::Output, &ctx).map_err(fail)?;
+            variable_ref(&fmus, &names, qualified, Causality::Output, &ctx).map_err(FmuFault)?;
         probes.push(Probe {
             component,
             value_reference,
@@ -381,7 +405,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, String> 
         });
     }
 
-    let setup = setup(scenario, &names)?;
+    let setup = setup(scenario, &names).map_err(ScenarioFault)?;
     let master = Master {
         components,
         connections,

@@ -348,3 +348,36 @@ fn sweep_refuses_bad_grids_before_any_output() {
         println!("{}: {line}", args.join(" "));
     }
 }
+
+/// The library's assembly says whose fault a refusal is (the Python package's ScenarioError
+/// and FmuError rest on it).
+#[test]
+fn assembly_errors_say_whose_fault_they_are() {
+    use active_suspension::scenario::{load_named, ParameterValue};
+    use active_suspension::system::{assemble, AssembleError};
+    let mut scenario = load_named("curb").expect("bundled");
+    scenario
+        .parameters
+        .plant
+        .insert("sprung_mass".into(), ParameterValue::String("heavy".into()));
+    match assemble(&scenario, true) {
+        Err(AssembleError::Scenario(m)) => {
+            assert!(m.contains("parameters.plant.sprung_mass"), "{m}")
+        }
+        Err(other) => panic!("a bad parameter is the scenario's fault: {other:?}"),
+        Ok(_) => panic!("assembled"),
+    }
+    let mut scenario = load_named("curb").expect("bundled");
+    scenario.record = vec!["plant:nope".into()];
+    assert!(matches!(
+        assemble(&scenario, false),
+        Err(AssembleError::Scenario(_))
+    ));
+    let mut scenario = load_named("curb").expect("bundled");
+    scenario.fmus.plant = Some("missing.fmu".into());
+    match assemble(&scenario, false) {
+        Err(AssembleError::Fmu(m)) => assert!(m.contains("missing.fmu"), "{m}"),
+        Err(other) => panic!("a missing FMU is the FMU's fault: {other:?}"),
+        Ok(_) => panic!("assembled"),
+    }
+}

@@ -305,6 +305,24 @@ pub fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), Strin
     Ok(())
 }
 
+/// Why a system could not be assembled for a run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AssembleError {
+    /// A parameter value the run sets that its variable refuses (unknown, of another type,
+    /// out of range).
+    #[error("{0}")]
+    Parameter(String),
+    /// The system itself: its FMUs, connections, or inputs without a signal.
+    #[error("{0}")]
+    System(String),
+}
+
+impl From<String> for AssembleError {
+    fn from(message: String) -> Self {
+        AssembleError::System(message)
+    }
+}
+
 /// A signal driving one system input connector during [`LoadedSystem::run`].
 pub struct SystemInput {
     /// The system input connector's name.
@@ -486,9 +504,9 @@ impl LoadedSystem {
     /// system inputs, every component output declared as a connector (as `component:name`)
     /// and every system output (by its name).
     pub fn run(&self, run: &SystemRun) -> Result<Results, Failure> {
-        let mut master = self.assemble(run).map_err(|message| Failure {
+        let mut master = self.assemble(run).map_err(|e| Failure {
             time: run.setup.start,
-            error: Box::new(cosim::EngineError::Preparation(message)),
+            error: Box::new(cosim::EngineError::Preparation(e.to_string())),
             results: Results::default(),
         })?;
         master.run(&run.setup)
@@ -497,7 +515,12 @@ impl LoadedSystem {
     /// The system's components instantiated and parameterised, its connections, inputs and
     /// probes, ready to run: every error of the SSD, the parameters or the inputs is found
     /// here, before a run starts.
-    pub fn assemble(&self, run: &SystemRun) -> Result<Master<'static, Slave>, String> {
+    pub fn assemble(&self, run: &SystemRun) -> Result<Master<'static, Slave>, AssembleError> {
+        self.assemble_inner(run)
+    }
+
+    fn assemble_inner(&self, run: &SystemRun) -> Result<Master<'static, Slave>, AssembleError> {
+        use AssembleError::System;
         let system = &self.description.system;
         let mut components = Vec::new();
         for (name, fmu) in &self.components {
@@ -513,7 +536,7 @@ impl LoadedSystem {
                     .flatten()
                     .map(|(k, v)| (k.clone(), v.clone())),
             );
-            set_parameters(fmu, &mut slave, name, &values)?;
+            set_parameters(fmu, &mut slave, name, &values).map_err(AssembleError::Parameter)?;
             components.push(Component {
                 name: name.clone(),
                 simulator: slave,
@@ -563,9 +586,9 @@ impl LoadedSystem {
                 || c.integer_mapping.is_some()
                 || c.enumeration_mapping.is_some()
             {
-                return Err(format!(
+                return Err(System(format!(
                     "connection {label}: transformations on connections are not supported"
-                ));
+                )));
             }
             match (&c.start_element, &c.end_element) {
                 (Some(from), Some(to)) => {
@@ -576,10 +599,10 @@ impl LoadedSystem {
                         target.map_err(|e| format!("connection {label}: {e}"))?,
                     );
                     if source.2 != target.2 {
-                        return Err(format!(
+                        return Err(System(format!(
                             "connection {label}: joins a {:?} output to a {:?} input",
                             source.2, target.2
-                        ));
+                        )));
                     }
                     connections.push(Connection {
                         from: (source.0, source.1),
@@ -594,27 +617,27 @@ impl LoadedSystem {
                 }
                 (None, Some(to)) => {
                     if !declared_inputs.contains(&c.start_connector.as_str()) {
-                        return Err(format!(
+                        return Err(System(format!(
                             "connection {label}: the system has no input connector '{}'",
                             c.start_connector
-                        ));
+                        )));
                     }
                     let Some(input) = run.inputs.iter().find(|i| i.connector == c.start_connector)
                     else {
                         let driven: Vec<&str> =
                             run.inputs.iter().map(|i| i.connector.as_str()).collect();
-                        return Err(format!(
+                        return Err(System(format!(
                             "connection {label}: system input '{}' has no signal (this run drives {driven:?})",
                             c.start_connector
-                        ));
+                        )));
                     };
                     let target = variable(to, &c.end_connector, Causality::Input)
                         .map_err(|e| format!("connection {label}: {e}"))?;
                     if target.2 != Kind::Real {
-                        return Err(format!(
+                        return Err(System(format!(
                             "connection {label}: a system input drives Real inputs only; '{}' is {:?}",
                             c.end_connector, target.2
-                        ));
+                        )));
                     }
                     let target = (target.0, target.1);
                     let signal = input.signal.clone();
@@ -641,9 +664,9 @@ impl LoadedSystem {
                     });
                 }
                 (None, None) => {
-                    return Err(format!(
+                    return Err(System(format!(
                         "connection {label}: joins two connectors of the system itself"
-                    ))
+                    )))
                 }
             }
         }
