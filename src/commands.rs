@@ -870,6 +870,8 @@ fn assemble_system(
     let run = ssp::SystemRun {
         parameters,
         inputs,
+        // as fmpy: a system input the input file does not drive keeps its start value
+        leave_undriven_inputs: true,
         setup: Setup::new(0.0, 1.0, 1e-3, args.algorithm),
     };
     let master = system.assemble(&run).map_err(|e| e.to_string())?;

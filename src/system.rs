@@ -100,6 +100,7 @@ pub fn system_run(
     Ok(ssp::SystemRun {
         parameters,
         inputs,
+        leave_undriven_inputs: false,
         setup: setup(
             scenario,
             &system

@@ -336,8 +336,11 @@ pub struct SystemInput {
 pub struct SystemRun {
     /// Parameter values by component, set after (over) the SSD's own bindings.
     pub parameters: BTreeMap<String, BTreeMap<String, ParameterValue>>,
-    /// A signal for every system input connector that is connected.
+    /// A signal for system input connectors.
     pub inputs: Vec<SystemInput>,
+    /// Whether a connected system input without a signal leaves its component inputs at
+    /// their start values (as `simulate` does, like fmpy) instead of being refused.
+    pub leave_undriven_inputs: bool,
     pub setup: Setup,
 }
 
@@ -622,8 +625,11 @@ impl LoadedSystem {
                             c.start_connector
                         )));
                     }
-                    let Some(input) = run.inputs.iter().find(|i| i.connector == c.start_connector)
-                    else {
+                    let found = run.inputs.iter().find(|i| i.connector == c.start_connector);
+                    if found.is_none() && run.leave_undriven_inputs {
+                        continue;
+                    }
+                    let Some(input) = found else {
                         let driven: Vec<&str> =
                             run.inputs.iter().map(|i| i.connector.as_str()).collect();
                         return Err(System(format!(
