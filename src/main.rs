@@ -69,12 +69,14 @@ enum Command {
     },
     /// The paper's scenario: the same as `run paper-bump`
     PaperBump {
+        /// Output folder: results go to <out>/paper-bump/
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
     /// Communication-step study: the measures of a scenario's active run at each step, and
     /// their change against the finest; writes <out>/<scenario>/step-study.csv
     StepStudy {
+        /// A bundled scenario's name or a scenario file (.toml)
         scenario: String,
         /// Communication steps [s]
         #[arg(
@@ -84,12 +86,14 @@ enum Command {
         )]
         #[arg(allow_negative_numbers = true)]
         steps: Vec<f64>,
+        /// Output folder: the CSV goes to <out>/<scenario>/step-study.csv
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
     /// The paper reproduction: paper-bump with the passive plant, the paper's controller
     /// design, the tuned one and comfort (the default); writes <out>/figure.png and <out>/measures.md
     PaperReport {
+        /// Output folder for figure.png and measures.md (docs/paper-report regenerates the docs)
         #[arg(long, default_value = "out/paper-report")]
         out: PathBuf,
     },
@@ -100,12 +104,14 @@ enum Command {
         /// base scenario (its duration, step, algorithm and parameters are kept)
         #[arg(long, default_value = "iso8608-class-c")]
         scenario: String,
+        /// ISO 8608 road classes, A (smoothest) to H
         #[arg(long, value_delimiter = ',', default_value = "A,B,C,D,E")]
         classes: Vec<char>,
-        /// [m/s]
+        /// Vehicle speeds [m/s]
         #[arg(long, value_delimiter = ',', default_value = "10,20,30")]
         #[arg(allow_negative_numbers = true)]
         speeds: Vec<f64>,
+        /// True hydraulic scales theta of the plant (the controller's estimate starts at 1)
         #[arg(long, value_delimiter = ',', default_value = "0.5,1,2")]
         #[arg(allow_negative_numbers = true)]
         thetas: Vec<f64>,
@@ -119,6 +125,7 @@ enum Command {
         /// also run the grid on one thread and report the measured speed-up
         #[arg(long)]
         measure_speedup: bool,
+        /// Output folder for sweep.csv
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
     },
@@ -126,6 +133,7 @@ enum Command {
     /// the FMU) with the passive car, comfort and tuned, and the tyre's smallest load with
     /// lift-off and with the paper's linear tyre; writes <out>/presets.md
     Presets {
+        /// Output folder for presets.md
         #[arg(long, default_value = "out/presets")]
         out: PathBuf,
     },
@@ -136,10 +144,11 @@ enum Command {
         #[arg(long, default_value_t = 1e-5)]
         #[arg(allow_negative_numbers = true)]
         height: f64,
-        /// [s]
+        /// Run length [s]
         #[arg(long, default_value_t = 10.0)]
         #[arg(allow_negative_numbers = true)]
         duration: f64,
+        /// Output folder for limit-cycle.md
         #[arg(long, default_value = "out/limit-cycle")]
         out: PathBuf,
     },
@@ -147,6 +156,7 @@ enum Command {
     List,
     /// Write the FMUs this binary carries, and the SSP of the coupled system, into a folder
     Package {
+        /// Folder for the three .fmu files and ActiveSuspension.ssp
         #[arg(long, default_value = "target/fmu")]
         out: PathBuf,
     },
@@ -202,7 +212,10 @@ enum Command {
         order: Vec<String>,
     },
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell) to stdout
-    Completions { shell: clap_complete::Shell },
+    Completions {
+        /// The shell to write the script for
+        shell: clap_complete::Shell,
+    },
 }
 
 fn parse_algorithm(name: &str) -> Result<Algorithm, String> {
@@ -245,10 +258,10 @@ fn start_values_as_sets(args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsString
             continue;
         }
         let mut pairs = 0;
+        let mut dangling = None;
         while let Some(name) = rest.next_if(|a| !a.to_string_lossy().starts_with('-')) {
             let Some(value) = rest.next() else {
-                out.push("--start-values".into());
-                out.push(name);
+                dangling = Some(name);
                 break;
             };
             let mut set = name;
@@ -258,8 +271,9 @@ fn start_values_as_sets(args: Vec<std::ffi::OsString>) -> Vec<std::ffi::OsString
             out.push(set);
             pairs += 1;
         }
-        if pairs == 0 {
+        if pairs == 0 || dangling.is_some() {
             out.push(arg);
+            out.extend(dangling);
         }
     }
     out
@@ -407,5 +421,47 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_command_and_argument_has_help() {
+        let cli = Cli::command();
+        cli.clone().debug_assert();
+        for command in cli.get_subcommands() {
+            let name = command.get_name();
+            assert!(command.get_about().is_some(), "{name} has no help");
+            for arg in command.get_arguments() {
+                let id = arg.get_id().as_str();
+                if id == "help" || id == "version" {
+                    continue;
+                }
+                assert!(arg.get_help().is_some(), "{name} {id} has no help");
+            }
+        }
+    }
+
+    #[test]
+    fn start_values_become_sets_and_leave_other_flags_alone() {
+        let args = |s: &str| {
+            s.split(' ')
+                .map(std::ffi::OsString::from)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            start_values_as_sets(args(
+                "s simulate x.fmu --start-values a -1e-1 b x --stop-time 2"
+            )),
+            args("s simulate x.fmu --set a=-1e-1 --set b=x --stop-time 2")
+        );
+        // a name without its value is left for the parser to refuse
+        assert_eq!(
+            start_values_as_sets(args("s simulate x.fmu --start-values a")),
+            args("s simulate x.fmu --start-values a")
+        );
     }
 }
