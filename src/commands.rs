@@ -122,8 +122,9 @@ fn component_description(
         .map_err(|e| e.to_string())
 }
 
-/// `--set component:name=value` into the scenario's parameters, parsed by the declared type.
-fn apply_set(scenario: &mut scenario::Scenario, assignment: &str) -> Result<(), String> {
+/// `--set component:name=value` into the scenario's parameters, parsed by the declared type
+/// (the errors are the CLI's: `--set <assignment>: ...`).
+pub fn apply_set(scenario: &mut scenario::Scenario, assignment: &str) -> Result<(), String> {
     use crate::system::{CONTROLLER, PLANT};
     use scenario::ParameterValue;
     let context = format!("--set {assignment}");
@@ -424,40 +425,8 @@ pub fn sweep(
     out: &Path,
 ) -> Result<(), String> {
     use crate::sweep;
-    let mut base = scenario::load_named(name)?;
-    if let Some(d) = duration {
-        base.duration = d;
-    }
-    base.passive_baseline = false;
-    base.record = vec![];
-    for c in &grid.classes {
-        for &speed in &grid.speeds {
-            crate::road::RoadSpec::Iso8608 {
-                class: *c,
-                speed,
-                seed: 0,
-                harmonics: 1,
-                fade_in: 0.0,
-            }
-            .validate()
-            .map_err(|e| format!("--classes {c} --speeds {speed}: {e}"))?;
-        }
-    }
-    if grid.classes.is_empty() || grid.speeds.is_empty() || grid.thetas.is_empty() {
-        return Err("--classes, --speeds and --thetas: each needs at least one value".into());
-    }
-    base.validate()?;
-    // every theta against the controller's declared range, before the first run
-    for &theta in &grid.thetas {
-        let mut probe = base.clone();
-        probe.parameters.plant.insert(
-            "hydraulic_scale".into(),
-            scenario::ParameterValue::Real(theta),
-        );
-        crate::system::check_runs(&probe).map_err(|e| format!("--thetas {theta}: {e}"))?;
-    }
-    // package once up front, not from every thread
-    crate::system::default_fmus()?;
+    let base = sweep::prepare(scenario::load_named(name)?, &grid, duration)?;
+    sweep::check_thetas(&base, &grid)?;
     let runs = grid.classes.len() * grid.speeds.len() * (grid.thetas.len() + 1);
     let bar = indicatif::ProgressBar::new(runs as u64);
     bar.set_style(

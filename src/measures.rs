@@ -2,7 +2,7 @@
 
 use cosim::{Results, Value};
 use fmu_measures::measures::{Running, Sample};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 const BODY_ACCELERATION: &str = "plant:body.acceleration";
 const SUSPENSION_DEFLECTION: &str = "plant:suspension.deflection";
@@ -28,7 +28,7 @@ pub const INPUTS: &[&str] = &[
     ESTIMATE,
 ];
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Measures {
     /// [m/s^2]
     pub rms_body_acceleration: f64,

@@ -34,9 +34,9 @@ pub struct Outcome {
 }
 
 /// (class, speed, theta, measures, seconds) of one active run.
-type ActiveRun = (char, f64, f64, Result<Measures, String>, f64);
+pub type ActiveRun = (char, f64, f64, Result<Measures, String>, f64);
 /// (class, speed, measures, seconds) of one passive run.
-type PassiveRun = (char, f64, Result<Measures, String>, f64);
+pub type PassiveRun = (char, f64, Result<Measures, String>, f64);
 
 fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
     let mut s = base.clone();
@@ -59,59 +59,95 @@ fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
     s
 }
 
-fn measured(scenario: &Scenario, active: bool) -> Result<Measures, String> {
+/// The measures of one run of a scenario, active or passive.
+pub fn measured(scenario: &Scenario, active: bool) -> Result<Measures, String> {
     let results = run_scenario(scenario, active).map_err(|f| f.to_string())?;
     Measures::of(&results)
 }
 
-/// Runs the grid on `threads` threads (0: all cores); `progress` is called after each run.
-pub fn run(
-    base: &Scenario,
-    grid: &Grid,
-    threads: usize,
-    progress: &(dyn Fn() + Sync),
-) -> Result<Outcome, String> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| e.to_string())?;
-    let started = Instant::now();
-    // The passive plant does not see theta: one passive run per road.
-    let roads: Vec<(char, f64)> = grid
-        .classes
+/// The base scenario of a sweep as `suspension sweep` runs it, checked before the first run:
+/// `duration` replacing the base's, no passive baseline and no extra recording in a run (the
+/// sweep runs the passive plant once per road), every road of the grid valid. The FMUs are
+/// written to their folder once, here, not from every thread. See also [`check_thetas`].
+pub fn prepare(mut base: Scenario, grid: &Grid, duration: Option<f64>) -> Result<Scenario, String> {
+    if let Some(d) = duration {
+        base.duration = d;
+    }
+    base.passive_baseline = false;
+    base.record = vec![];
+    for c in &grid.classes {
+        for &speed in &grid.speeds {
+            RoadSpec::Iso8608 {
+                class: *c,
+                speed,
+                seed: 0,
+                harmonics: 1,
+                fade_in: 0.0,
+            }
+            .validate()
+            .map_err(|e| format!("--classes {c} --speeds {speed}: {e}"))?;
+        }
+    }
+    if grid.classes.is_empty() || grid.speeds.is_empty() || grid.thetas.is_empty() {
+        return Err("--classes, --speeds and --thetas: each needs at least one value".into());
+    }
+    base.validate()?;
+    crate::system::default_fmus()?;
+    Ok(base)
+}
+
+/// Every theta of the grid against the plant's declared range, before the first run (the
+/// CLI refuses such a sweep; without this check each such point is a row with its error).
+pub fn check_thetas(base: &Scenario, grid: &Grid) -> Result<(), String> {
+    for &theta in &grid.thetas {
+        let mut probe = base.clone();
+        probe
+            .parameters
+            .plant
+            .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
+        crate::system::check_runs(&probe).map_err(|e| format!("--thetas {theta}: {e}"))?;
+    }
+    Ok(())
+}
+
+/// The roads of the grid (class x speed), in the order of the CSV's rows.
+pub fn roads(grid: &Grid) -> Vec<(char, f64)> {
+    grid.classes
         .iter()
         .flat_map(|c| grid.speeds.iter().map(move |v| (*c, *v)))
-        .collect();
-    let (passive, rows): (Vec<_>, Vec<_>) = pool.install(|| {
-        let passive: Vec<PassiveRun> = roads
-            .par_iter()
-            .map(|&(class, speed)| {
-                let t0 = Instant::now();
-                let m = measured(&with_road(base, class, speed), false);
-                progress();
-                (class, speed, m, t0.elapsed().as_secs_f64())
-            })
-            .collect();
-        let points: Vec<(char, f64, f64)> = roads
-            .iter()
-            .flat_map(|&(c, v)| grid.thetas.iter().map(move |th| (c, v, *th)))
-            .collect();
-        let active: Vec<ActiveRun> = points
-            .par_iter()
-            .map(|&(class, speed, theta)| {
-                let mut s = with_road(base, class, speed);
-                s.parameters
-                    .plant
-                    .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
-                let t0 = Instant::now();
-                let m = measured(&s, true);
-                progress();
-                (class, speed, theta, m, t0.elapsed().as_secs_f64())
-            })
-            .collect();
-        (passive, active)
-    });
-    let rows = rows
+        .collect()
+}
+
+/// The points of the grid (class x speed x theta), in the order of the CSV's rows.
+pub fn points(grid: &Grid) -> Vec<(char, f64, f64)> {
+    roads(grid)
+        .iter()
+        .flat_map(|&(c, v)| grid.thetas.iter().map(move |th| (c, v, *th)))
+        .collect()
+}
+
+/// The passive run of one road of the grid, timed. The passive plant does not see theta: one
+/// passive run per road.
+pub fn passive_run(base: &Scenario, class: char, speed: f64) -> PassiveRun {
+    let t0 = Instant::now();
+    let m = measured(&with_road(base, class, speed), false);
+    (class, speed, m, t0.elapsed().as_secs_f64())
+}
+
+/// The active run of one point of the grid, timed.
+pub fn active_run(base: &Scenario, class: char, speed: f64, theta: f64) -> ActiveRun {
+    let mut s = with_road(base, class, speed);
+    s.parameters
+        .plant
+        .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
+    let t0 = Instant::now();
+    let m = measured(&s, true);
+    (class, speed, theta, m, t0.elapsed().as_secs_f64())
+}
+
+/// The rows of the grid from its runs: each active run beside its road's passive one.
+pub fn rows(grid: &Grid, passive: &[PassiveRun], active: Vec<ActiveRun>) -> Vec<Row> {
+    active
         .into_iter()
         .map(|(class, speed, theta, active, seconds)| {
             let (passive, passive_seconds) = passive
@@ -134,9 +170,42 @@ pub fn run(
                     },
             }
         })
-        .collect();
+        .collect()
+}
+
+/// Runs the grid on `threads` threads (0: all cores); `progress` is called after each run.
+pub fn run(
+    base: &Scenario,
+    grid: &Grid,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Outcome, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let started = Instant::now();
+    let (passive, active): (Vec<_>, Vec<_>) = pool.install(|| {
+        let passive: Vec<PassiveRun> = roads(grid)
+            .par_iter()
+            .map(|&(class, speed)| {
+                let run = passive_run(base, class, speed);
+                progress();
+                run
+            })
+            .collect();
+        let active: Vec<ActiveRun> = points(grid)
+            .par_iter()
+            .map(|&(class, speed, theta)| {
+                let run = active_run(base, class, speed, theta);
+                progress();
+                run
+            })
+            .collect();
+        (passive, active)
+    });
     Ok(Outcome {
-        rows,
+        rows: rows(grid, &passive, active),
         wall_seconds: started.elapsed().as_secs_f64(),
         threads: pool.current_num_threads(),
     })
