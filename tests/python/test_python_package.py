@@ -1,0 +1,272 @@
+"""The Python package `active_suspension` (python/, built by maturin and installed into .venv
+by ./scripts/test) against the CLI `suspension` (target/release/suspension): the same
+measures bit for bit, the same sweep rows on threads, on a Dask LocalCluster and in the CLI,
+typed errors with the CLI's messages, a failed point as a row, a lost worker retried."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import fmu_support as fs  # noqa: E402
+
+REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
+
+try:
+    import active_suspension as asp
+except ImportError as e:  # pragma: no cover - scripts/test installs it
+    if fs.fmu_required():
+        raise
+    pytest.skip(f"active_suspension is not installed ({e})", allow_module_level=True)
+
+# The 12-point grid of issue 16, short runs: 2 classes x 2 speeds x 3 thetas, 16 runs of 1.5 s.
+GRID = {"classes": ["A", "D"], "speeds": [10.0, 25.0], "thetas": [0.5, 1.0, 2.0]}
+DURATION = 1.5
+
+
+def report(msg: str):
+    print(f"\n[python] {msg}", flush=True)
+
+
+@pytest.fixture(scope="session")
+def suspension():
+    path = os.environ.get("SUSPENSION_BIN") or os.path.join(REPO, "target", "release", "suspension")
+    if not os.path.isfile(path):
+        msg = f"the master binary is not at {path} (cargo build --release)"
+        if fs.fmu_required():
+            pytest.fail(msg)
+        pytest.skip(msg)
+    return path
+
+
+def cli(suspension, *args, cwd):
+    return subprocess.run([suspension, *args], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as c, distributed.Client(c) as client:
+        yield c, client
+
+
+@pytest.fixture(scope="module")
+def cli_sweep(suspension, tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli-sweep")
+    res = cli(
+        suspension, "sweep",
+        "--classes", ",".join(GRID["classes"]),
+        "--speeds", ",".join(str(v) for v in GRID["speeds"]),
+        "--thetas", ",".join(str(v) for v in GRID["thetas"]),
+        "--duration", str(DURATION), "--jobs", "2", "--out", str(out),
+        cwd=str(out),
+    )
+    assert res.returncode == 0, res.stderr
+    with open(out / "sweep.csv") as f:
+        return asp._table(f.read())
+
+
+def without_seconds(frame):
+    return frame.drop(columns="seconds")
+
+
+def test_run_equals_the_cli_measures_json_exactly(suspension, tmp_path):
+    res = cli(suspension, "run", "paper-bump", "--no-plot", "--out", str(tmp_path), cwd=str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    folder = tmp_path / "paper-bump"
+    text = (folder / "measures.json").read_text()
+    result = asp.run("paper-bump")
+    assert result.measures == json.loads(text)
+    # every float the same bit for bit: the same JSON text
+    assert json.dumps(result.measures, indent=2) == text
+    assert result.measures["active"]["rms_body_acceleration"] == pytest.approx(1.258, abs=5e-4)
+    # the recordings and logs are the CLI's files
+    import pandas as pd
+
+    for label in ("active", "passive"):
+        csv = pd.read_csv(folder / f"{label}.csv").set_index("time")
+        frame = getattr(result, label)
+        assert list(frame.columns) == list(csv.columns)
+        assert frame.equals(csv), label
+        assert result.log[label] == (folder / f"{label}.log").read_text().splitlines()
+    report(
+        f"run('paper-bump'): {len(result.measures['active'])} active and "
+        f"{len(result.measures['passive'])} passive measures equal measures.json bit for bit; "
+        f"active {result.active.shape}, passive {result.passive.shape} equal the CSVs"
+    )
+
+
+def test_run_takes_a_dict_and_the_overrides(suspension, tmp_path):
+    scenario = {
+        "name": "short-curb",
+        "duration": 0.5,
+        "road": {"kind": "curb", "height": 0.02, "start": 0.1},
+    }
+    path = tmp_path / "short-curb.toml"
+    path.write_text('duration = 0.5\n[road]\nkind = "curb"\nheight = 0.02\nstart = 0.1\n')
+    res = cli(
+        suspension, "run", str(path), "--no-plot", "--out", str(tmp_path / "out"),
+        "--set", "plant:sprung_mass=400", "--set", "controller:preset=tuned",
+        "--step", "0.002", "--algorithm", "jacobi", cwd=str(tmp_path),
+    )
+    assert res.returncode == 0, res.stderr
+    expected = json.loads((tmp_path / "out" / "short-curb" / "measures.json").read_text())
+    overrides = dict(set={"plant:sprung_mass": 400, "controller:preset": "tuned"}, step=0.002,
+                     algorithm="jacobi")
+    assert asp.run(str(path), **overrides).measures == expected
+    assert asp.run(scenario, **overrides).measures == expected
+    assert expected["algorithm"] == "jacobi" and expected["step"] == 0.002
+
+
+def test_bad_parameter_raises_scenario_error_with_the_cli_message(suspension, tmp_path):
+    res = cli(suspension, "run", "paper-bump", "--set", "plant:sprung_mass=heavy", "--no-plot",
+              "--out", str(tmp_path), cwd=str(tmp_path))
+    assert res.returncode == 1
+    message = res.stderr.strip().removeprefix("error: ")
+    with pytest.raises(asp.ScenarioError) as e:
+        asp.run("paper-bump", set={"plant:sprung_mass": "heavy"})
+    assert str(e.value) == message
+    assert "sprung_mass" in message
+    # a parameter the plant does not have, and a scenario that does not exist
+    res = cli(suspension, "run", "paper-bump", "--set", "plant:no_such=1", "--no-plot",
+              "--out", str(tmp_path), cwd=str(tmp_path))
+    with pytest.raises(asp.ScenarioError) as e:
+        asp.run("paper-bump", set={"plant:no_such": 1})
+    assert str(e.value) == res.stderr.strip().removeprefix("error: ")
+    res = cli(suspension, "run", "no-such-road", "--no-plot", "--out", str(tmp_path), cwd=str(tmp_path))
+    with pytest.raises(asp.ScenarioError) as e:
+        asp.run("no-such-road")
+    assert str(e.value) == res.stderr.strip().removeprefix("error: ")
+    report(f"ScenarioError: {message}")
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        (dict(set={"sprung_mass": 400}), ["set key 'sprung_mass'", "component:name"]),
+        (dict(set=["plant:sprung_mass=400"]), ["set=", "dict"]),
+        (dict(duration=-1.0), ["duration=-1.0", "positive"]),
+        (dict(duration=float("nan")), ["duration=nan", "finite"]),
+        (dict(step=0), ["step=0", "positive"]),
+        (dict(step=True), ["step=True", "number"]),
+        (dict(algorithm="euler"), ["algorithm='euler'", "sampled, jacobi, gauss-seidel"]),
+    ],
+)
+def test_bad_arguments_are_refused_before_running(kwargs, words):
+    with pytest.raises(asp.ScenarioError) as e:
+        asp.run("paper-bump", **kwargs)
+    for w in words:
+        assert w in str(e.value)
+
+
+def test_fmu_error_for_an_fmu_that_does_not_load(tmp_path):
+    broken = tmp_path / "broken.fmu"
+    broken.write_bytes(b"not a zip")
+    scenario = {"duration": 0.1, "road": {"kind": "curb", "height": 0.01}, "fmus": {"plant": str(broken)}}
+    with pytest.raises(asp.FmuError) as e:
+        asp.run(scenario)
+    assert "broken.fmu" in str(e.value)
+
+
+def test_sweep_on_threads_and_on_a_local_cluster_equal_the_cli(cli_sweep, cluster):
+    _, client = cluster
+    threads = asp.sweep(GRID, duration=DURATION, threads=2, progress=False)
+    dask = asp.sweep(GRID, duration=DURATION, client=client, progress=False)
+    assert list(threads.columns) == list(asp.SWEEP_COLUMNS) == list(cli_sweep.columns)
+    assert len(threads) == 12
+    assert (threads["error"] == "").all()
+    assert without_seconds(threads).equals(without_seconds(cli_sweep))
+    assert without_seconds(dask).equals(without_seconds(cli_sweep))
+    report(
+        "12-point sweep (16 runs of 1.5 s): threads, LocalCluster(2 processes) and the CLI "
+        "give equal rows (every column but the wall time 'seconds')"
+    )
+
+
+def test_a_failing_point_is_a_row_with_its_error(cluster, cli_sweep):
+    grid = dict(GRID, thetas=[0.5, 1.0, 2.0, 500.0])  # 500 is outside hydraulic_scale's range
+    _, client = cluster
+    for frame in (asp.sweep(grid, duration=DURATION, threads=2, progress=False),
+                  asp.sweep(grid, duration=DURATION, client=client, progress=False)):
+        assert len(frame) == 16
+        failed = frame[frame["theta"] == 500.0]
+        assert len(failed) == 4
+        assert failed["error"].str.contains("hydraulic_scale").all()
+        assert failed["rms_acc_active"].isna().all()
+        good = frame[frame["theta"] != 500.0].reset_index(drop=True)
+        assert (good["error"] == "").all()
+        assert without_seconds(good).equals(without_seconds(cli_sweep))
+    report(f"failed point's error: {failed['error'].iloc[0]}")
+    with pytest.raises(asp.ScenarioError) as e:
+        asp.sweep(grid, duration=DURATION, strict=True, progress=False)
+    assert str(e.value).startswith("--thetas 500:")
+
+
+def test_a_lost_worker_is_retried_and_every_row_completes(cluster, cli_sweep):
+    _, client = cluster
+    killed = []
+
+    def kill_a_busy_worker(done, total):
+        # after the first run: SIGKILL the process of a worker that has a task in hand (its
+        # nanny starts a new one; the scheduler gives the lost tasks to the workers it has)
+        if killed:
+            return
+        busy = [w for w, keys in client.processing().items() if keys]
+        if busy:
+            pid = client.run(os.getpid, workers=[busy[0]])[busy[0]]
+            killed.append(busy[0])
+            os.kill(pid, signal.SIGKILL)
+
+    before = set(client.scheduler_info()["workers"])
+    frame = asp.sweep(GRID, duration=DURATION, client=client, progress=kill_a_busy_worker)
+    assert killed, "no busy worker was found to kill"
+    assert len(frame) == 12
+    assert (frame["error"] == "").all(), frame["error"].tolist()
+    assert without_seconds(frame).equals(without_seconds(cli_sweep))
+    client.wait_for_workers(2, timeout=60)
+    after = set(client.scheduler_info()["workers"])
+    assert killed[0] not in after and before != after
+    report(f"worker {killed[0]} killed mid-sweep; its tasks retried, 12 rows equal the CLI's")
+
+
+def test_sweep_arguments_are_checked():
+    with pytest.raises(asp.ScenarioError, match="grid key 'theta'"):
+        asp.sweep({"theta": [1.0]})
+    with pytest.raises(asp.ScenarioError, match="expected one letter"):
+        asp.sweep({"classes": ["AB"]})
+    with pytest.raises(asp.ScenarioError, match="road.class"):
+        asp.sweep({"classes": ["Z"], "speeds": [10.0], "thetas": [1.0]}, progress=False)
+    with pytest.raises(asp.ScenarioError, match="duration=0"):
+        asp.sweep(GRID, duration=0)
+
+
+def test_the_gil_is_released_while_the_engine_runs():
+    import threading
+    import time
+
+    ticks = []
+    stop = threading.Event()
+
+    def counter():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=counter)
+    t.start()
+    started = time.perf_counter()
+    asp.run("paper-bump", duration=2.0)
+    elapsed = time.perf_counter() - started
+    stop.set()
+    t.join()
+    during = [x for x in ticks if started <= x <= started + elapsed]
+    gaps = [b - a for a, b in zip(during, during[1:])]
+    assert during and max(gaps) < 0.05, (len(during), max(gaps, default=math.inf))
