@@ -4,7 +4,7 @@
 use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{ParameterValue, Scenario};
-use crate::system::run_scenario;
+use crate::system::{run_scenario, AssembleError};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -98,14 +98,17 @@ pub fn prepare(mut base: Scenario, grid: &Grid, duration: Option<f64>) -> Result
 
 /// Every theta of the grid against the plant's declared range, before the first run (the
 /// CLI refuses such a sweep; without this check each such point is a row with its error).
-pub fn check_thetas(base: &Scenario, grid: &Grid) -> Result<(), String> {
+pub fn check_thetas(base: &Scenario, grid: &Grid) -> Result<(), AssembleError> {
     for &theta in &grid.thetas {
         let mut probe = base.clone();
         probe
             .parameters
             .plant
             .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
-        crate::system::check_runs(&probe).map_err(|e| format!("--thetas {theta}: {e}"))?;
+        crate::system::check_runs(&probe).map_err(|e| match e {
+            AssembleError::Scenario(m) => AssembleError::Scenario(format!("--thetas {theta}: {m}")),
+            AssembleError::Fmu(m) => AssembleError::Fmu(format!("--thetas {theta}: {m}")),
+        })?;
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ use active_suspension::measures::Measures;
 use active_suspension::report::Report;
 use active_suspension::scenario::{self, Algorithm, Scenario};
 use active_suspension::sweep::{self, ActiveRun, Grid, PassiveRun};
-use active_suspension::system;
+use active_suspension::system::{self, AssembleError};
 use cosim::{Results, Value};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -80,29 +80,17 @@ impl From<Error> for PyErr {
     }
 }
 
-/// An assembly error (`system::check_runs`, `system::assemble`) as a scenario or an FMU
-/// error.
-///
-/// TODO(AssembleError): main is getting `system::AssembleError { Scenario(String),
-/// Fmu(String) }` from `assemble`/`check_runs`; when it lands, match on it here and drop this
-/// guess from the message's wording. Until then: the wiring's messages about a scenario's
-/// keys name the key (parameters., record[, connection[, order:, measure input), everything
-/// else is the FMU's (loading, unpacking, instantiation).
-fn assembly_error(message: String) -> Error {
-    const SCENARIO_KEYS: [&str; 6] = [
-        "parameters.",
-        "record[",
-        "connection[",
-        "order:",
-        "measure input",
-        "--set ",
-    ];
-    let kind = if SCENARIO_KEYS.iter().any(|k| message.contains(k)) {
-        Kind::Scenario
-    } else {
-        Kind::Fmu
+/// An assembly error (`system::check_runs`, `system::assemble`, `sweep::check_thetas`) as a
+/// scenario or an FMU error, its message after `prefix` as the CLI prints it.
+fn assembly_error(prefix: &str, e: AssembleError) -> Error {
+    let (kind, message) = match e {
+        AssembleError::Scenario(m) => (Kind::Scenario, m),
+        AssembleError::Fmu(m) => (Kind::Fmu, m),
     };
-    Error { kind, message }
+    Error {
+        kind,
+        message: format!("{prefix}{message}"),
+    }
 }
 
 /// A scenario from what Python gave: `"named"` (a bundled name or a file's path, as the CLI
@@ -239,7 +227,7 @@ fn run_scenario(mut s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload
     if !suspension {
         s.passive_baseline = false;
     }
-    system::check_runs(&s).map_err(|e| assembly_error(format!("{path}: {e}")))?;
+    system::check_runs(&s).map_err(|e| assembly_error(&format!("{path}: "), e))?;
 
     let mut failures: Vec<(String, String)> = Vec::new();
     let mut runs = Vec::new();
@@ -255,7 +243,7 @@ fn run_scenario(mut s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload
         let (mut master, setup) = match system::assemble(&s, active) {
             Ok(assembled) => assembled,
             Err(e) => {
-                let e = assembly_error(format!("{path}: {label} run: {e}"));
+                let e = assembly_error(&format!("{path}: {label} run: "), e);
                 failures.push((kind_name(e.kind).into(), e.message));
                 continue;
             }
@@ -386,9 +374,11 @@ fn sweep_base(
     let g = grid(classes, speeds, thetas);
     let outcome = py.detach(|| {
         let base = load(&source, &format, &name)?;
-        let base = sweep::prepare(base, &g, duration).map_err(assembly_or_scenario)?;
+        // the grid's rules and the base's; an FMU that does not load is reported by the
+        // first run's assembly (check_thetas, or each row)
+        let base = sweep::prepare(base, &g, duration).map_err(Error::scenario)?;
         if strict {
-            sweep::check_thetas(&base, &g).map_err(assembly_or_scenario)?;
+            sweep::check_thetas(&base, &g).map_err(|e| assembly_error("", e))?;
         }
         let text = toml::to_string(&base)
             .map_err(|e| Error::scenario(format!("scenario '{}': {e}", base.name)))?;
@@ -403,16 +393,6 @@ fn sweep_base(
         }
     });
     Ok(outcome?)
-}
-
-/// `sweep::prepare`'s and `sweep::check_thetas`' errors: the grid's and the scenario's rules,
-/// or an FMU that does not load (see [`assembly_error`]).
-fn assembly_or_scenario(message: String) -> Error {
-    if message.starts_with("--classes") {
-        Error::scenario(message)
-    } else {
-        assembly_error(message)
-    }
 }
 
 /// The whole grid on `threads` threads (0: all cores), as `suspension sweep --jobs` runs it:

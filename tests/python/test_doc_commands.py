@@ -27,6 +27,9 @@ from test_ssp import FOREIGN_SSD  # noqa: E402
 ELSEWHERE = {
     "./scripts/test": "this suite itself",
     "cargo install --locked --path .": "scripts/test, step 'Installed CLI' (cargo install from a copy of the tree)",
+    "python -m venv .venv && .venv/bin/pip install maturin==1.16.0 pandas numpy": "scripts/test, step 'Python package' (the venv from tests/python/requirements.txt)",
+    "cd python && ../.venv/bin/maturin build --release --locked --out ../target/wheels && cd ..": "scripts/test, step 'Python package'",
+    ".venv/bin/pip install target/wheels/active_suspension-*.whl": "scripts/test, step 'Python package'",
     "OMSimulator target/fmu/ActiveSuspension.ssp --stopTime=10": "OMSimulator is not installable here (its PyPI package downloads binaries at install)",
 }
 PYTHON_ELSEWHERE = {
