@@ -69,7 +69,12 @@ pub fn measured(scenario: &Scenario, active: bool) -> Result<Measures, String> {
 /// `duration` replacing the base's, no passive baseline and no extra recording in a run (the
 /// sweep runs the passive plant once per road), every road of the grid valid. The FMUs are
 /// written to their folder once, here, not from every thread. See also [`check_thetas`].
-pub fn prepare(mut base: Scenario, grid: &Grid, duration: Option<f64>) -> Result<Scenario, String> {
+pub fn prepare(
+    mut base: Scenario,
+    grid: &Grid,
+    duration: Option<f64>,
+) -> Result<Scenario, AssembleError> {
+    use AssembleError::Scenario as ScenarioFault;
     if let Some(d) = duration {
         base.duration = d;
     }
@@ -85,14 +90,16 @@ pub fn prepare(mut base: Scenario, grid: &Grid, duration: Option<f64>) -> Result
                 fade_in: 0.0,
             }
             .validate()
-            .map_err(|e| format!("--classes {c} --speeds {speed}: {e}"))?;
+            .map_err(|e| ScenarioFault(format!("--classes {c} --speeds {speed}: {e}")))?;
         }
     }
     if grid.classes.is_empty() || grid.speeds.is_empty() || grid.thetas.is_empty() {
-        return Err("--classes, --speeds and --thetas: each needs at least one value".into());
+        return Err(ScenarioFault(
+            "--classes, --speeds and --thetas: each needs at least one value".into(),
+        ));
     }
-    base.validate()?;
-    crate::system::default_fmus()?;
+    base.validate().map_err(ScenarioFault)?;
+    crate::system::default_fmus().map_err(AssembleError::Fmu)?;
     Ok(base)
 }
 

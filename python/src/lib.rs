@@ -376,7 +376,7 @@ fn sweep_base(
         let base = load(&source, &format, &name)?;
         // the grid's rules and the base's; an FMU that does not load is reported by the
         // first run's assembly (check_thetas, or each row)
-        let base = sweep::prepare(base, &g, duration).map_err(Error::scenario)?;
+        let base = sweep::prepare(base, &g, duration).map_err(|e| assembly_error("", e))?;
         if strict {
             sweep::check_thetas(&base, &g).map_err(|e| assembly_error("", e))?;
         }
