@@ -1,76 +1,159 @@
 //! With `tyre_lift_off = false` (the paper's linear tyre) and the `tuned` preset, every bundled
-//! scenario gives, bit for bit, what it gave before unilateral contact and the comfort preset
-//! existed: the fingerprints in tests/fixtures/ were taken from the runs of commit ca676bd.
-//! A later change that alters the numerics on purpose regenerates them and says so.
+//! scenario gives what it gave before unilateral contact and the comfort preset existed,
+//! within the integrator's accuracy: body.position within 1e-6 m at every 10th row, and every
+//! measure of the report within 1e-4 relative.
+//!
+//! Until the plant's integrator was sped up (issue 15) this test compared the runs bit for bit
+//! with FNV-1a fingerprints taken at commit ca676bd. Faster integration (one LU per step,
+//! reused Jacobians) changes the last bits of the trajectory but not the solution, so the
+//! fixture now holds values: tests/fixtures/linear-tyre-tuned-66b9d57.json was written by
+//! `write_fixture` below at commit 66b9d57, whose runs still matched ca676bd's fingerprints
+//! bit for bit. The bounds are those of issue 15: 1e-6 m is the default tolerance's error
+//! against an rtol 1e-10 run (docs/integrator.md), 1e-4 relative is ten times below what a
+//! report prints.
 
-use active_suspension::scenario;
+use active_suspension::measures::Measures;
+use active_suspension::scenario::{self, Scenario};
 use active_suspension::studies::{with_preset, with_tyre_lift_off, PRESET_TUNED};
 use active_suspension::system::run_scenario;
 use cosim::Results;
+use serde_json::{json, Map, Value};
 
-fn fnv1a64(bytes: impl Iterator<Item = u8>) -> u64 {
-    bytes.fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
+const FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/fixtures/linear-tyre-tuned-66b9d57.json"
+);
+/// body.position is kept at every EVERY-th row, in units of 1e-9 m.
+const EVERY: usize = 10;
+const POSITION_UNIT: f64 = 1e-9;
+const POSITION_BOUND: f64 = 1e-6;
+const MEASURE_BOUND: f64 = 1e-4;
+
+fn scenario_of(name: &str) -> Scenario {
+    let base = scenario::load_named(name).expect("bundled");
+    let linear = with_tyre_lift_off(&base, false);
+    if base.parameters.controller.contains_key("preset") {
+        linear
+    } else {
+        with_preset(&linear, PRESET_TUNED)
+    }
 }
 
-fn fingerprint(results: &Results, columns: &[String]) -> u64 {
-    let index: Vec<usize> = columns
-        .iter()
-        .map(|c| {
-            results
-                .columns
-                .iter()
-                .position(|r| r == c)
-                .unwrap_or_else(|| panic!("column {c} is no longer recorded"))
-        })
-        .collect();
-    fnv1a64(
-        results
-            .rows
-            .iter()
-            .flat_map(|row| index.iter().map(move |&i| &row[i]))
-            .flat_map(|v| v.as_f64().expect("a numeric column").to_le_bytes()),
-    )
+fn body_position(results: &Results) -> Vec<f64> {
+    results
+        .column("plant:body.position")
+        .expect("body.position recorded")
+}
+
+fn measures(results: &Results) -> Map<String, Value> {
+    match serde_json::to_value(Measures::of(results).expect("measures")).expect("json") {
+        Value::Object(m) => m,
+        other => panic!("measures are not an object: {other}"),
+    }
 }
 
 #[test]
-fn the_linear_tyre_with_tuned_reproduces_the_earlier_runs_bit_for_bit() {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/linear-tyre-tuned-ca676bd.json"
-    ))
-    .expect("fixture");
-    let fixture: serde_json::Value = serde_json::from_str(&text).expect("json");
+fn the_linear_tyre_with_tuned_reproduces_the_earlier_runs() {
+    let text = std::fs::read_to_string(FIXTURE).expect("fixture");
+    let fixture: Value = serde_json::from_str(&text).expect("json");
     let scenarios = fixture["scenarios"].as_object().expect("scenarios");
     assert_eq!(scenarios.len(), 7);
+    let mut worst_position: f64 = 0.0;
+    let mut worst_measure: f64 = 0.0;
     for (name, runs) in scenarios {
-        let base = scenario::load_named(name).expect("bundled");
-        let linear = with_tyre_lift_off(&base, false);
-        let s = if base.parameters.controller.contains_key("preset") {
-            linear
-        } else {
-            with_preset(&linear, PRESET_TUNED)
-        };
+        let s = scenario_of(name);
         for (kind, active) in [("active", true), ("passive", false)] {
             let expected = &runs[kind];
-            let columns: Vec<String> = expected["columns"]
-                .as_array()
-                .expect("columns")
-                .iter()
-                .map(|c| c.as_str().expect("name").to_string())
-                .collect();
             let results = run_scenario(&s, active).unwrap_or_else(|f| panic!("{name}: {f}"));
             assert_eq!(
                 results.rows.len() as u64,
                 expected["rows"].as_u64().expect("rows"),
                 "{name} {kind}"
             );
+            let sampled: Vec<f64> = expected["body_position_nm"]
+                .as_array()
+                .expect("positions")
+                .iter()
+                .map(|v| v.as_i64().expect("integer") as f64 * POSITION_UNIT)
+                .collect();
+            let position = body_position(&results);
+            assert_eq!(sampled.len(), position.iter().step_by(EVERY).count());
+            for (k, (now, then)) in position.iter().step_by(EVERY).zip(&sampled).enumerate() {
+                let error = (now - then).abs();
+                worst_position = worst_position.max(error);
+                assert!(
+                    error <= POSITION_BOUND,
+                    "{name} {kind}: body.position at row {} is {now} m, was {then} m",
+                    k * EVERY
+                );
+            }
+            let now = measures(&results);
+            let then = expected["measures"].as_object().expect("measures");
             assert_eq!(
-                format!("{:016x}", fingerprint(&results, &columns)),
-                expected["fnv1a64"].as_str().expect("hash"),
-                "{name} {kind}: not bit for bit what ca676bd gave"
+                now.keys().collect::<Vec<_>>(),
+                then.keys().collect::<Vec<_>>()
             );
+            for (label, value) in then {
+                let (Some(b), Some(a)) = (value.as_f64(), now[label].as_f64()) else {
+                    assert_eq!(value, &now[label], "{name} {kind}: {label}");
+                    continue;
+                };
+                let relative = if a == b { 0.0 } else { (a - b).abs() / b.abs() };
+                worst_measure = worst_measure.max(relative);
+                assert!(
+                    relative <= MEASURE_BOUND,
+                    "{name} {kind}: {label} is {a}, was {b} ({relative:.1e} relative)"
+                );
+            }
         }
     }
+    println!(
+        "largest body.position difference {worst_position:.2e} m, largest measure difference {worst_measure:.2e} relative"
+    );
+}
+
+/// Writes the fixture from the current code: `cargo test --test linear_tyre_unchanged --
+/// --ignored write_fixture`. Only for a change that alters the solution on purpose, which
+/// says so in its commit message.
+#[test]
+#[ignore]
+fn write_fixture() {
+    let names = [
+        "curb",
+        "iso8608-class-c",
+        "paper-bump",
+        "paper-bump-paper-preset",
+        "pothole",
+        "sine-sweep",
+        "smooth-bump",
+    ];
+    let mut scenarios = Map::new();
+    for name in names {
+        let s = scenario_of(name);
+        let mut runs = Map::new();
+        for (kind, active) in [("active", true), ("passive", false)] {
+            let results = run_scenario(&s, active).unwrap_or_else(|f| panic!("{name}: {f}"));
+            let sampled: Vec<i64> = body_position(&results)
+                .iter()
+                .step_by(EVERY)
+                .map(|x| (x / POSITION_UNIT).round() as i64)
+                .collect();
+            runs.insert(
+                kind.into(),
+                json!({
+                    "rows": results.rows.len(),
+                    "measures": measures(&results),
+                    "body_position_nm": sampled,
+                }),
+            );
+        }
+        scenarios.insert(name.into(), Value::Object(runs));
+    }
+    let fixture = json!({
+        "about": "The bundled scenarios with tyre_lift_off = false and preset = tuned, run by commit 66b9d57 (whose runs matched, bit for bit, the fingerprints taken at ca676bd before unilateral tyre contact and the comfort preset): rows, the report's measures, and body.position at every 10th row in units of 1e-9 m. Written by write_fixture in tests/linear_tyre_unchanged.rs.",
+        "scenarios": scenarios,
+    });
+    let mut text = serde_json::to_string(&fixture).expect("json");
+    text.push('\n');
+    std::fs::write(FIXTURE, text).expect("fixture written");
 }
