@@ -3,16 +3,36 @@
 //! - master: the Rust master on the packaged FMUs (dlopen, C ABI, logging shim).
 //!
 //! `scripts/bench` runs this and the fmpy loop side by side and prints the ratios.
-//! Run alone: cargo bench --bench closed_loop
+//! Run alone: cargo bench --bench closed_loop; `-- direct` times the direct path only.
+//!
+//! The direct path's accuracy is printed beside its time: body.position against the same
+//! loop at the plant's tightest tolerance (rtol 1e-10), and the measures of the run
+//! (fmu_measures::measures::over_run) in the BENCH_JSON line, for comparing two builds.
 
 use active_suspension::road::RoadSpec;
 use active_suspension::scenario::Scenario;
 use fmi2_export::{Experiment, InputDerivatives, Model, ModelLog, Step};
+use fmu_measures::measures::{over_run, Sample};
+use fmu_plant::integrator::Statistics;
 use std::time::Instant;
 
 const REPEATS: usize = 5;
+/// The plant's tightest `integrator_tolerance`: the reference of the accuracy check.
+const REFERENCE_TOLERANCE: f64 = 1e-10;
 
 fn direct(stop: f64, h: f64) -> (f64, f64) {
+    let (seconds, rms, _) = direct_run(stop, h, None, None);
+    (seconds, rms)
+}
+
+/// The direct loop at the plant's `integrator_tolerance` (its default when `None`), pushing
+/// each communication point's time and signals to `record` when given.
+fn direct_run(
+    stop: f64,
+    h: f64,
+    tolerance: Option<f64>,
+    mut record: Option<&mut Vec<(f64, Sample)>>,
+) -> (f64, f64, Statistics) {
     let road = RoadSpec::PaperBump { a0: 0.02, b0: 0.3 }.build();
     let experiment = Experiment {
         start_time: 0.0,
@@ -21,6 +41,9 @@ fn direct(stop: f64, h: f64) -> (f64, f64) {
     };
     let mut log = ModelLog::default();
     let mut pv = fmu_plant::Variables::default();
+    if let Some(tolerance) = tolerance {
+        pv.parameters.integrator_tolerance = tolerance;
+    }
     let mut plant = fmu_plant::QuarterCar::new();
     plant
         .initialize(&mut pv, &experiment, &mut log)
@@ -60,6 +83,23 @@ fn direct(stop: f64, h: f64) -> (f64, f64) {
         if k > 0 {
             sum_sq += pv.outputs.body_acceleration.powi(2);
         }
+        if let Some(record) = record.as_deref_mut() {
+            let y = &pv.outputs;
+            record.push((
+                t,
+                Sample {
+                    body_acceleration: y.body_acceleration,
+                    body_position: y.body_position,
+                    suspension_deflection: y.suspension_deflection,
+                    tyre_deflection: y.tyre_deflection,
+                    actuator_force: y.actuator_force,
+                    valve_current: cv.outputs.valve_current,
+                    estimate: cv.outputs.adaptation_estimate,
+                    dynamic_tyre_load_ratio: y.tyre_dynamic_load_ratio,
+                    travel_ratio: y.suspension_travel_ratio,
+                },
+            ));
+        }
         if k == n {
             break;
         }
@@ -76,7 +116,11 @@ fn direct(stop: f64, h: f64) -> (f64, f64) {
             .expect("plant steps");
         log.drain().for_each(drop);
     }
-    (started.elapsed().as_secs_f64(), (sum_sq / n as f64).sqrt())
+    (
+        started.elapsed().as_secs_f64(),
+        (sum_sq / n as f64).sqrt(),
+        plant.statistics(),
+    )
 }
 
 fn master(scenario: &Scenario) -> (f64, f64) {
@@ -86,6 +130,26 @@ fn master(scenario: &Scenario) -> (f64, f64) {
     let acc = results.column("plant:body.acceleration").expect("recorded");
     let rms = (acc[1..].iter().map(|a| a * a).sum::<f64>() / (acc.len() - 1) as f64).sqrt();
     (seconds, rms)
+}
+
+/// max |body.position - reference| over the run, the run's measures and the integrator's
+/// counters as JSON.
+fn direct_accuracy(stop: f64, h: f64) -> (f64, String) {
+    let mut run = Vec::new();
+    let mut reference = Vec::new();
+    let (_, _, statistics) = direct_run(stop, h, None, Some(&mut run));
+    direct_run(stop, h, Some(REFERENCE_TOLERANCE), Some(&mut reference));
+    let error = run
+        .iter()
+        .zip(&reference)
+        .map(|((_, a), (_, b))| (a.body_position - b.body_position).abs())
+        .fold(0.0, f64::max);
+    let (times, samples): (Vec<f64>, Vec<Sample>) = run.into_iter().unzip();
+    let measures = serde_json::json!({
+        "measures": over_run(&times, &samples),
+        "statistics": statistics,
+    });
+    (error, measures.to_string())
 }
 
 fn best(runs: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
@@ -98,6 +162,18 @@ fn main() {
     scenario.record = vec!["plant:body.acceleration".into()];
     let (stop, h) = (scenario.duration, scenario.step);
     let steps = (stop / h).round();
+    let direct_only = std::env::args().any(|a| a == "direct");
+    if direct_only {
+        let (direct_s, direct_rms) = best((0..REPEATS).map(|_| direct(stop, h)));
+        let (error, measures) = direct_accuracy(stop, h);
+        println!(
+            "direct in-process (no FMI): {:.2} us / step, {:.2} ms per run (best of {REPEATS}), RMS acc {direct_rms:.5}, max |x1 - x1(rtol 1e-10)| {error:.2e} m",
+            direct_s / steps * 1e6,
+            direct_s * 1e3
+        );
+        println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
+        return;
+    }
     // interleaved repeats, best of each: the two share the machine's noise
     let mut d = Vec::new();
     let mut m = Vec::new();
@@ -123,5 +199,7 @@ fn main() {
         );
     }
     println!("master / direct = {:.3}", master_s / direct_s);
-    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}}}");
+    let (error, measures) = direct_accuracy(stop, h);
+    println!("direct path: max |x1 - x1(rtol 1e-10)| = {error:.2e} m");
+    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
 }
