@@ -13,6 +13,7 @@
 
 use crate::plant::{Jacobian, State, BODY_VELOCITY, WHEEL_VELOCITY};
 use nalgebra::linalg::LU;
+use nalgebra::U5;
 
 /// The root of x^3 - 3x^2 + 3x/2 - 1/6 in (1/6, 1/2): the method is L-stable and order 3.
 const GAMMA: f64 = 0.435_866_521_508_459;
@@ -26,6 +27,9 @@ const B1_HAT: f64 = 1.0 - B2_HAT;
 /// Local error of the embedded pair is O(h^3).
 const ERROR_EXPONENT: f64 = -1.0 / 3.0;
 const MAX_NEWTON_ITERATIONS: usize = 10;
+/// Iterations of the simplified Newton iteration (one matrix per step) before a stage falls
+/// back to the full Newton iteration.
+const MAX_SIMPLIFIED_ITERATIONS: usize = 7;
 const NEWTON_CONVERGED: f64 = 1e-3;
 const SAFETY: f64 = 0.9;
 const MAX_GROWTH: f64 = 4.0;
@@ -82,6 +86,32 @@ fn from_newton(w: &State) -> State {
 
 fn weighted_rms(v: &State, scale: &State) -> f64 {
     (v.component_div(scale).norm_squared() / 5.0).sqrt()
+}
+
+/// dY/dw at z: the identity except x4 = x3 + z |z|.
+fn newton_to_state(z: f64) -> Jacobian {
+    let mut dy_dw = Jacobian::identity();
+    dy_dw[(WHEEL_VELOCITY, BODY_VELOCITY)] = 1.0;
+    dy_dw[(WHEEL_VELOCITY, WHEEL_VELOCITY)] = 2.0 * z.abs();
+    dy_dw
+}
+
+/// The Newton matrix of a stage in the variables w: dY/dw - h gamma df/dw at (t, y), where
+/// df/dw is the smooth Jacobian times dY/dw plus the damper's direction in the z column.
+fn newton_matrix_in_z<S: SqrtDampedSystem>(
+    system: &S,
+    t: f64,
+    y: &State,
+    z: f64,
+    hg: f64,
+) -> Jacobian {
+    let dy_dw = newton_to_state(z);
+    let direction = system.sqrt_direction();
+    let mut df_dw = system.jacobian_smooth(t, y) * dy_dw;
+    for row in 0..5 {
+        df_dw[(row, WHEEL_VELOCITY)] += direction[row];
+    }
+    dy_dw - df_dw * hg
 }
 
 impl Sdirk3 {
@@ -183,14 +213,18 @@ impl Sdirk3 {
     ) -> Option<(State, f64)> {
         let hg = h * GAMMA;
         let scale = tol.absolute + x.abs() * tol.relative;
+        // The three stages share h gamma: one Newton matrix, at the step's start, serves them
+        // all (simplified Newton); a stage it does not solve falls back to the full iteration.
+        let z = to_newton(x)[WHEEL_VELOCITY];
+        let lu = LU::new(newton_matrix_in_z(system, t, x, z, hg));
 
-        let stage1 = self.solve_stage(system, t + GAMMA * h, x, x, hg, &scale)?;
+        let stage1 = self.solve_stage(system, &lu, t + GAMMA * h, x, x, hg, &scale)?;
         let k1 = (stage1 - x) / hg;
         let base2 = x + k1 * (h * A21);
-        let stage2 = self.solve_stage(system, t + C2 * h, &base2, &stage1, hg, &scale)?;
+        let stage2 = self.solve_stage(system, &lu, t + C2 * h, &base2, &stage1, hg, &scale)?;
         let k2 = (stage2 - base2) / hg;
         let base3 = x + k1 * (h * B1) + k2 * (h * B2);
-        let stage3 = self.solve_stage(system, t + h, &base3, &stage2, hg, &scale)?;
+        let stage3 = self.solve_stage(system, &lu, t + h, &base3, &stage2, hg, &scale)?;
         let k3 = (stage3 - base3) / hg;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
@@ -218,21 +252,68 @@ impl Sdirk3 {
         j
     }
 
-    /// Solves Y = base + h gamma f(t, Y) by Newton's method in the variables w. Where that
-    /// iteration is singular (a vanishing damper coefficient at dv = 0 leaves z without
-    /// influence), it is solved in the plain state variables instead.
+    /// Solves Y = base + h gamma f(t, Y): first by the simplified Newton iteration in the
+    /// variables w with the step's matrix `lu`, then, if that does not converge, by the full
+    /// Newton iteration in w. Where that is singular (a vanishing damper coefficient at
+    /// dv = 0 leaves z without influence), it is solved in the plain state variables instead.
+    #[allow(clippy::too_many_arguments)]
     fn solve_stage<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
+        lu: &LU<f64, U5, U5>,
         t: f64,
         base: &State,
         guess: &State,
         hg: f64,
         scale: &State,
     ) -> Option<State> {
-        [true, false]
-            .into_iter()
-            .find_map(|in_z| self.newton(system, t, base, guess, hg, scale, in_z))
+        self.simplified_newton(system, lu, t, base, guess, hg, scale)
+            .or_else(|| {
+                [true, false]
+                    .into_iter()
+                    .find_map(|in_z| self.newton(system, t, base, guess, hg, scale, in_z))
+            })
+    }
+
+    /// Newton's method in w with a fixed matrix; `None` when it does not converge within
+    /// [`MAX_SIMPLIFIED_ITERATIONS`] or stops contracting.
+    #[allow(clippy::too_many_arguments)]
+    fn simplified_newton<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        lu: &LU<f64, U5, U5>,
+        t: f64,
+        base: &State,
+        guess: &State,
+        hg: f64,
+        scale: &State,
+    ) -> Option<State> {
+        let mut w = to_newton(guess);
+        let mut y = *guess;
+        self.statistics.rhs_evaluations += 1;
+        let mut r = y - base - system.rhs(t, &y) * hg;
+        let mut previous_change = f64::INFINITY;
+        for _ in 0..MAX_SIMPLIFIED_ITERATIONS {
+            let delta = lu.solve(&(-r))?;
+            w += delta;
+            let y_next = from_newton(&w);
+            if !y_next.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            self.statistics.rhs_evaluations += 1;
+            r = y_next - base - system.rhs(t, &y_next) * hg;
+            let change = weighted_rms(&(y_next - y), scale);
+            y = y_next;
+            if change <= NEWTON_CONVERGED && weighted_rms(&r, scale) <= NEWTON_CONVERGED {
+                return Some(y);
+            }
+            // a contraction rate near one will not converge in time: refactor instead
+            if change > 0.9 * previous_change {
+                return None;
+            }
+            previous_change = change;
+        }
+        None
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -246,7 +327,6 @@ impl Sdirk3 {
         scale: &State,
         in_z: bool,
     ) -> Option<State> {
-        let direction = system.sqrt_direction();
         let forward = |w: &State| if in_z { from_newton(w) } else { *w };
         let mut w = if in_z { to_newton(guess) } else { *guess };
         let mut y = forward(&w);
@@ -257,16 +337,7 @@ impl Sdirk3 {
         let mut r = residual(&y, self);
         for _ in 0..MAX_NEWTON_ITERATIONS {
             let newton_matrix = if in_z {
-                // dY/dw: identity except x4 = x3 + z |z|.
-                let z = w[WHEEL_VELOCITY];
-                let mut dy_dw = Jacobian::identity();
-                dy_dw[(WHEEL_VELOCITY, BODY_VELOCITY)] = 1.0;
-                dy_dw[(WHEEL_VELOCITY, WHEEL_VELOCITY)] = 2.0 * z.abs();
-                let mut df_dw = system.jacobian_smooth(t, &y) * dy_dw;
-                for row in 0..5 {
-                    df_dw[(row, WHEEL_VELOCITY)] += direction[row];
-                }
-                dy_dw - df_dw * hg
+                newton_matrix_in_z(system, t, &y, w[WHEEL_VELOCITY], hg)
             } else {
                 Jacobian::identity() - self.full_jacobian(system, t, &y) * hg
             };
