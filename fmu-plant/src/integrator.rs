@@ -228,11 +228,13 @@ impl Sdirk3 {
         let k3 = (stage3 - base3) / hg;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
-        // so that stiff, decayed components do not dominate it.
+        // so that stiff, decayed components do not dominate it. With J the full Jacobian at
+        // the step's start, (I - h gamma J) dY/dw is the step's Newton matrix (dz/dx dY/dw
+        // picks the z column), so the filter is dY/dw times its solve: no second LU.
         let raw_error = (k1 * (B1 - B1_HAT) + k2 * (B2 - B2_HAT) + k3 * GAMMA) * h;
-        let iteration = Jacobian::identity() - self.full_jacobian(system, t + h, &stage3) * hg;
-        let filtered = LU::new(iteration)
+        let filtered = lu
             .solve(&raw_error)
+            .map(|e| newton_to_state(z) * e)
             .filter(|e| e.iter().all(|v| v.is_finite()))
             .unwrap_or(raw_error);
         let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
