@@ -60,6 +60,7 @@ fn the_linear_tyre_with_tuned_reproduces_the_earlier_runs() {
     assert_eq!(scenarios.len(), 7);
     let mut worst_position: f64 = 0.0;
     let mut worst_measure: f64 = 0.0;
+    let mut worst_label = String::new();
     for (name, runs) in scenarios {
         let s = scenario_of(name);
         for (kind, active) in [("active", true), ("passive", false)] {
@@ -99,7 +100,10 @@ fn the_linear_tyre_with_tuned_reproduces_the_earlier_runs() {
                     continue;
                 };
                 let relative = if a == b { 0.0 } else { (a - b).abs() / b.abs() };
-                worst_measure = worst_measure.max(relative);
+                if relative > worst_measure {
+                    worst_measure = relative;
+                    worst_label = format!("{name} {kind} {label}");
+                }
                 assert!(
                     relative <= MEASURE_BOUND,
                     "{name} {kind}: {label} is {a}, was {b} ({relative:.1e} relative)"
@@ -108,7 +112,7 @@ fn the_linear_tyre_with_tuned_reproduces_the_earlier_runs() {
         }
     }
     println!(
-        "largest body.position difference {worst_position:.2e} m, largest measure difference {worst_measure:.2e} relative"
+        "largest body.position difference {worst_position:.2e} m, largest measure difference {worst_measure:.2e} relative ({worst_label})"
     );
 }
 

@@ -221,10 +221,13 @@ impl Sdirk3 {
         let stage1 = self.solve_stage(system, &lu, t + GAMMA * h, x, x, hg, &scale)?;
         let k1 = (stage1 - x) / hg;
         let base2 = x + k1 * (h * A21);
-        let stage2 = self.solve_stage(system, &lu, t + C2 * h, &base2, &stage1, hg, &scale)?;
+        // Each later stage starts from its base plus h gamma times the previous stage's slope.
+        let guess2 = base2 + k1 * hg;
+        let stage2 = self.solve_stage(system, &lu, t + C2 * h, &base2, &guess2, hg, &scale)?;
         let k2 = (stage2 - base2) / hg;
         let base3 = x + k1 * (h * B1) + k2 * (h * B2);
-        let stage3 = self.solve_stage(system, &lu, t + h, &base3, &stage2, hg, &scale)?;
+        let guess3 = base3 + k2 * hg;
+        let stage3 = self.solve_stage(system, &lu, t + h, &base3, &guess3, hg, &scale)?;
         let k3 = (stage3 - base3) / hg;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
