@@ -12,8 +12,6 @@
 //! damper force C_n z is linear and the Newton matrix stays bounded.
 
 use crate::plant::{Jacobian, State, BODY_VELOCITY, WHEEL_VELOCITY};
-use nalgebra::linalg::LU;
-use nalgebra::U5;
 
 /// The root of x^3 - 3x^2 + 3x/2 - 1/6 in (1/6, 1/2): the method is L-stable and order 3.
 const GAMMA: f64 = 0.435_866_521_508_459;
@@ -86,6 +84,84 @@ fn from_newton(w: &State) -> State {
 
 fn weighted_rms(v: &State, scale: &State) -> f64 {
     (v.component_div(scale).norm_squared() / 5.0).sqrt()
+}
+
+/// The LU factorisation with partial pivoting of a 5x5 matrix, on the stack and unrolled by
+/// the compiler: nalgebra's generic `LU` spent a third of the integrator's time in `solve`.
+#[derive(Debug, Clone, Copy)]
+struct Lu5 {
+    /// L below the diagonal (unit diagonal implied), U on and above it, rows permuted.
+    a: [[f64; 5]; 5],
+    /// 1 / U's diagonal.
+    inverse_diagonal: [f64; 5],
+    /// At elimination step k, row k was swapped with row pivot[k].
+    pivot: [usize; 5],
+}
+
+impl Lu5 {
+    /// `None` when the matrix is singular or not finite.
+    fn factor(m: &Jacobian) -> Option<Lu5> {
+        let mut a = [[0.0; 5]; 5];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = m[(i, j)];
+            }
+        }
+        let mut pivot = [0; 5];
+        let mut inverse_diagonal = [0.0; 5];
+        for k in 0..5 {
+            let mut p = k;
+            for i in k + 1..5 {
+                if a[i][k].abs() > a[p][k].abs() {
+                    p = i;
+                }
+            }
+            let diagonal = a[p][k];
+            if diagonal == 0.0 || !diagonal.is_finite() {
+                return None;
+            }
+            a.swap(k, p);
+            pivot[k] = p;
+            inverse_diagonal[k] = 1.0 / diagonal;
+            let row_k = a[k];
+            for row in a.iter_mut().skip(k + 1) {
+                let l = row[k] * inverse_diagonal[k];
+                row[k] = l;
+                for j in k + 1..5 {
+                    row[j] -= l * row_k[j];
+                }
+            }
+        }
+        Some(Lu5 {
+            a,
+            inverse_diagonal,
+            pivot,
+        })
+    }
+
+    /// The solution of M x = b.
+    fn solve(&self, b: &State) -> State {
+        let mut x = [b[0], b[1], b[2], b[3], b[4]];
+        for (k, &p) in self.pivot.iter().enumerate() {
+            x.swap(k, p);
+        }
+        for i in 1..5 {
+            let (solved, rest) = x.split_at_mut(i);
+            rest[0] = self.a[i][..i]
+                .iter()
+                .zip(solved.iter())
+                .fold(rest[0], |sum, (l, v)| sum - l * v);
+        }
+        for i in (0..5).rev() {
+            let (head, solved) = x.split_at_mut(i + 1);
+            let sum = self.a[i][i + 1..]
+                .iter()
+                .zip(solved.iter())
+                .fold(head[i], |sum, (u, v)| sum - u * v);
+            head[i] = sum * self.inverse_diagonal[i];
+        }
+        State::from(x)
+    }
 }
 
 /// dY/dw at z: the identity except x4 = x3 + z |z|.
@@ -216,18 +292,19 @@ impl Sdirk3 {
         // The three stages share h gamma: one Newton matrix, at the step's start, serves them
         // all (simplified Newton); a stage it does not solve falls back to the full iteration.
         let z = to_newton(x)[WHEEL_VELOCITY];
-        let lu = LU::new(newton_matrix_in_z(system, t, x, z, hg));
+        let lu = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg));
 
-        let stage1 = self.solve_stage(system, &lu, t + GAMMA * h, x, x, hg, &scale)?;
+        let lu = lu.as_ref();
+        let stage1 = self.solve_stage(system, lu, t + GAMMA * h, x, x, hg, &scale)?;
         let k1 = (stage1 - x) / hg;
         let base2 = x + k1 * (h * A21);
         // Each later stage starts from its base plus h gamma times the previous stage's slope.
         let guess2 = base2 + k1 * hg;
-        let stage2 = self.solve_stage(system, &lu, t + C2 * h, &base2, &guess2, hg, &scale)?;
+        let stage2 = self.solve_stage(system, lu, t + C2 * h, &base2, &guess2, hg, &scale)?;
         let k2 = (stage2 - base2) / hg;
         let base3 = x + k1 * (h * B1) + k2 * (h * B2);
         let guess3 = base3 + k2 * hg;
-        let stage3 = self.solve_stage(system, &lu, t + h, &base3, &guess3, hg, &scale)?;
+        let stage3 = self.solve_stage(system, lu, t + h, &base3, &guess3, hg, &scale)?;
         let k3 = (stage3 - base3) / hg;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
@@ -236,8 +313,7 @@ impl Sdirk3 {
         // picks the z column), so the filter is dY/dw times its solve: no second LU.
         let raw_error = (k1 * (B1 - B1_HAT) + k2 * (B2 - B2_HAT) + k3 * GAMMA) * h;
         let filtered = lu
-            .solve(&raw_error)
-            .map(|e| newton_to_state(z) * e)
+            .map(|lu| newton_to_state(z) * lu.solve(&raw_error))
             .filter(|e| e.iter().all(|v| v.is_finite()))
             .unwrap_or(raw_error);
         let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
@@ -258,21 +334,21 @@ impl Sdirk3 {
     }
 
     /// Solves Y = base + h gamma f(t, Y): first by the simplified Newton iteration in the
-    /// variables w with the step's matrix `lu`, then, if that does not converge, by the full
+    /// variables w with the step's matrix `lu` (`None` if singular), then, if that does not converge, by the full
     /// Newton iteration in w. Where that is singular (a vanishing damper coefficient at
     /// dv = 0 leaves z without influence), it is solved in the plain state variables instead.
     #[allow(clippy::too_many_arguments)]
     fn solve_stage<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
-        lu: &LU<f64, U5, U5>,
+        lu: Option<&Lu5>,
         t: f64,
         base: &State,
         guess: &State,
         hg: f64,
         scale: &State,
     ) -> Option<State> {
-        self.simplified_newton(system, lu, t, base, guess, hg, scale)
+        lu.and_then(|lu| self.simplified_newton(system, lu, t, base, guess, hg, scale))
             .or_else(|| {
                 [true, false]
                     .into_iter()
@@ -286,7 +362,7 @@ impl Sdirk3 {
     fn simplified_newton<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
-        lu: &LU<f64, U5, U5>,
+        lu: &Lu5,
         t: f64,
         base: &State,
         guess: &State,
@@ -299,7 +375,7 @@ impl Sdirk3 {
         let mut r = y - base - system.rhs(t, &y) * hg;
         let mut previous_change = f64::INFINITY;
         for _ in 0..MAX_SIMPLIFIED_ITERATIONS {
-            let delta = lu.solve(&(-r))?;
+            let delta = lu.solve(&(-r));
             w += delta;
             let y_next = from_newton(&w);
             if !y_next.iter().all(|v| v.is_finite()) {
@@ -346,7 +422,7 @@ impl Sdirk3 {
             } else {
                 Jacobian::identity() - self.full_jacobian(system, t, &y) * hg
             };
-            let delta = LU::new(newton_matrix).solve(&(-r))?;
+            let delta = Lu5::factor(&newton_matrix)?.solve(&(-r));
             if !delta.iter().all(|v| v.is_finite()) {
                 return None;
             }
