@@ -381,16 +381,25 @@ impl Sdirk3 {
             if !y_next.iter().all(|v| v.is_finite()) {
                 return None;
             }
-            self.statistics.rhs_evaluations += 1;
-            r = y_next - base - system.rhs(t, &y_next) * hg;
             let change = weighted_rms(&(y_next - y), scale);
             y = y_next;
-            if change <= NEWTON_CONVERGED && weighted_rms(&r, scale) <= NEWTON_CONVERGED {
+            // The iteration contracts by the rate theta: what is left after this change is
+            // about theta / (1 - theta) times it. (No rate after the first iteration.)
+            let rate = change / previous_change;
+            if previous_change.is_finite()
+                && rate < 0.9
+                && rate / (1.0 - rate) * change <= NEWTON_CONVERGED
+            {
                 return Some(y);
             }
             // a contraction rate near one will not converge in time: refactor instead
-            if change > 0.9 * previous_change {
+            if rate >= 0.9 {
                 return None;
+            }
+            self.statistics.rhs_evaluations += 1;
+            r = y - base - system.rhs(t, &y) * hg;
+            if change <= NEWTON_CONVERGED && weighted_rms(&r, scale) <= NEWTON_CONVERGED {
+                return Some(y);
             }
             previous_change = change;
         }
