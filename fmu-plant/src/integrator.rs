@@ -139,6 +139,17 @@ impl Lu5 {
         })
     }
 
+    /// M^-1, column by column: the five solves are independent of one another, and a product
+    /// with the inverse is a few independent dot products instead of two substitutions, each
+    /// waiting on the one before.
+    fn inverse(&self) -> Jacobian {
+        let mut inverse = Jacobian::zeros();
+        for j in 0..5 {
+            inverse.set_column(j, &self.solve(&State::ith(j, 1.0)));
+        }
+        inverse
+    }
+
     /// The solution of M x = b.
     fn solve(&self, b: &State) -> State {
         let mut x = [b[0], b[1], b[2], b[3], b[4]];
@@ -292,9 +303,8 @@ impl Sdirk3 {
         // The three stages share h gamma: one Newton matrix, at the step's start, serves them
         // all (simplified Newton); a stage it does not solve falls back to the full iteration.
         let z = to_newton(x)[WHEEL_VELOCITY];
-        let lu = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg));
-
-        let lu = lu.as_ref();
+        let inverse = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg)).map(|lu| lu.inverse());
+        let lu = inverse.as_ref();
         let stage1 = self.solve_stage(system, lu, t + GAMMA * h, x, x, hg, &scale)?;
         let k1 = (stage1 - x) / hg;
         let base2 = x + k1 * (h * A21);
@@ -313,7 +323,7 @@ impl Sdirk3 {
         // picks the z column), so the filter is dY/dw times its solve: no second LU.
         let raw_error = (k1 * (B1 - B1_HAT) + k2 * (B2 - B2_HAT) + k3 * GAMMA) * h;
         let filtered = lu
-            .map(|lu| newton_to_state(z) * lu.solve(&raw_error))
+            .map(|inverse| newton_to_state(z) * (inverse * raw_error))
             .filter(|e| e.iter().all(|v| v.is_finite()))
             .unwrap_or(raw_error);
         let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
@@ -334,21 +344,21 @@ impl Sdirk3 {
     }
 
     /// Solves Y = base + h gamma f(t, Y): first by the simplified Newton iteration in the
-    /// variables w with the step's matrix `lu` (`None` if singular), then, if that does not converge, by the full
+    /// variables w with the inverse `lu` of the step's matrix (`None` if singular), then, if that does not converge, by the full
     /// Newton iteration in w. Where that is singular (a vanishing damper coefficient at
     /// dv = 0 leaves z without influence), it is solved in the plain state variables instead.
     #[allow(clippy::too_many_arguments)]
     fn solve_stage<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
-        lu: Option<&Lu5>,
+        lu: Option<&Jacobian>,
         t: f64,
         base: &State,
         guess: &State,
         hg: f64,
         scale: &State,
     ) -> Option<State> {
-        lu.and_then(|lu| self.simplified_newton(system, lu, t, base, guess, hg, scale))
+        lu.and_then(|inverse| self.simplified_newton(system, inverse, t, base, guess, hg, scale))
             .or_else(|| {
                 [true, false]
                     .into_iter()
@@ -362,7 +372,7 @@ impl Sdirk3 {
     fn simplified_newton<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
-        lu: &Lu5,
+        inverse: &Jacobian,
         t: f64,
         base: &State,
         guess: &State,
@@ -375,7 +385,7 @@ impl Sdirk3 {
         let mut r = y - base - system.rhs(t, &y) * hg;
         let mut previous_change = f64::INFINITY;
         for _ in 0..MAX_SIMPLIFIED_ITERATIONS {
-            let delta = lu.solve(&(-r));
+            let delta = -(inverse * r);
             w += delta;
             let y_next = from_newton(&w);
             if !y_next.iter().all(|v| v.is_finite()) {
