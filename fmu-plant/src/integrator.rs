@@ -86,6 +86,15 @@ fn weighted_rms(v: &State, scale: &State) -> f64 {
     (v.component_div(scale).norm_squared() / 5.0).sqrt()
 }
 
+/// 5 weighted_rms(v, scale)^2, with `weight` = 1 / scale: the Newton iterations' norm, free of
+/// divisions and square roots.
+fn weighted_sum_sq(v: &State, weight: &State) -> f64 {
+    v.component_mul(weight).norm_squared()
+}
+
+/// [`NEWTON_CONVERGED`] as a bound on [`weighted_sum_sq`].
+const NEWTON_CONVERGED_SUM_SQ: f64 = 5.0 * NEWTON_CONVERGED * NEWTON_CONVERGED;
+
 /// The LU factorisation with partial pivoting of a 5x5 matrix, on the stack and unrolled by
 /// the compiler: nalgebra's generic `LU` spent a third of the integrator's time in `solve`.
 #[derive(Debug, Clone, Copy)]
@@ -299,22 +308,22 @@ impl Sdirk3 {
         tol: &Tolerances,
     ) -> Option<(State, f64)> {
         let hg = h * GAMMA;
-        let scale = tol.absolute + x.abs() * tol.relative;
+        let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
         // The three stages share h gamma: one Newton matrix, at the step's start, serves them
         // all (simplified Newton); a stage it does not solve falls back to the full iteration.
         let z = to_newton(x)[WHEEL_VELOCITY];
         let inverse = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg)).map(|lu| lu.inverse());
         let lu = inverse.as_ref();
-        let stage1 = self.solve_stage(system, lu, t + GAMMA * h, x, x, hg, &scale)?;
+        let stage1 = self.solve_stage(system, lu, t + GAMMA * h, x, x, hg, &weight)?;
         let k1 = (stage1 - x) / hg;
         let base2 = x + k1 * (h * A21);
         // Each later stage starts from its base plus h gamma times the previous stage's slope.
         let guess2 = base2 + k1 * hg;
-        let stage2 = self.solve_stage(system, lu, t + C2 * h, &base2, &guess2, hg, &scale)?;
+        let stage2 = self.solve_stage(system, lu, t + C2 * h, &base2, &guess2, hg, &weight)?;
         let k2 = (stage2 - base2) / hg;
         let base3 = x + k1 * (h * B1) + k2 * (h * B2);
         let guess3 = base3 + k2 * hg;
-        let stage3 = self.solve_stage(system, lu, t + h, &base3, &guess3, hg, &scale)?;
+        let stage3 = self.solve_stage(system, lu, t + h, &base3, &guess3, hg, &weight)?;
         let k3 = (stage3 - base3) / hg;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
@@ -356,13 +365,13 @@ impl Sdirk3 {
         base: &State,
         guess: &State,
         hg: f64,
-        scale: &State,
+        weight: &State,
     ) -> Option<State> {
-        lu.and_then(|inverse| self.simplified_newton(system, inverse, t, base, guess, hg, scale))
+        lu.and_then(|inverse| self.simplified_newton(system, inverse, t, base, guess, hg, weight))
             .or_else(|| {
                 [true, false]
                     .into_iter()
-                    .find_map(|in_z| self.newton(system, t, base, guess, hg, scale, in_z))
+                    .find_map(|in_z| self.newton(system, t, base, guess, hg, weight, in_z))
             })
     }
 
@@ -377,7 +386,7 @@ impl Sdirk3 {
         base: &State,
         guess: &State,
         hg: f64,
-        scale: &State,
+        weight: &State,
     ) -> Option<State> {
         let mut w = to_newton(guess);
         let mut y = *guess;
@@ -391,14 +400,14 @@ impl Sdirk3 {
             if !y_next.iter().all(|v| v.is_finite()) {
                 return None;
             }
-            let change = weighted_rms(&(y_next - y), scale);
+            let change = weighted_sum_sq(&(y_next - y), weight);
             y = y_next;
             // The iteration contracts by the rate theta: what is left after this change is
             // about theta / (1 - theta) times it. (No rate after the first iteration.)
-            let rate = change / previous_change;
+            let rate = (change / previous_change).sqrt();
             if previous_change.is_finite()
                 && rate < 0.9
-                && rate / (1.0 - rate) * change <= NEWTON_CONVERGED
+                && (rate / (1.0 - rate)).powi(2) * change <= NEWTON_CONVERGED_SUM_SQ
             {
                 return Some(y);
             }
@@ -408,7 +417,9 @@ impl Sdirk3 {
             }
             self.statistics.rhs_evaluations += 1;
             r = y - base - system.rhs(t, &y) * hg;
-            if change <= NEWTON_CONVERGED && weighted_rms(&r, scale) <= NEWTON_CONVERGED {
+            if change <= NEWTON_CONVERGED_SUM_SQ
+                && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
+            {
                 return Some(y);
             }
             previous_change = change;
@@ -424,7 +435,7 @@ impl Sdirk3 {
         base: &State,
         guess: &State,
         hg: f64,
-        scale: &State,
+        weight: &State,
         in_z: bool,
     ) -> Option<State> {
         let forward = |w: &State| if in_z { from_newton(w) } else { *w };
@@ -446,23 +457,25 @@ impl Sdirk3 {
                 return None;
             }
             // Damped update: halve until the residual does not grow.
-            let norm_before = weighted_rms(&r, scale);
+            let norm_before = weighted_sum_sq(&r, weight);
             let mut step = 1.0;
             let (mut w_next, mut y_next, mut r_next);
             loop {
                 w_next = w + delta * step;
                 y_next = forward(&w_next);
                 r_next = residual(&y_next, self);
-                if weighted_rms(&r_next, scale) <= norm_before || step < 1.0 / 16.0 {
+                if weighted_sum_sq(&r_next, weight) <= norm_before || step < 1.0 / 16.0 {
                     break;
                 }
                 step *= 0.5;
             }
-            let change = weighted_rms(&(y_next - y), scale);
+            let change = weighted_sum_sq(&(y_next - y), weight);
             w = w_next;
             y = y_next;
             r = r_next;
-            if change <= NEWTON_CONVERGED && weighted_rms(&r, scale) <= NEWTON_CONVERGED {
+            if change <= NEWTON_CONVERGED_SUM_SQ
+                && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
+            {
                 return Some(y);
             }
         }
