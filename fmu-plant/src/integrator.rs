@@ -148,15 +148,40 @@ impl Lu5 {
         })
     }
 
-    /// M^-1, column by column: the five solves are independent of one another, and a product
-    /// with the inverse is a few independent dot products instead of two substitutions, each
-    /// waiting on the one before.
+    /// M^-1: the solves for the five columns of the identity done together, row by row, so
+    /// that each line of the substitutions is one operation on a whole row (the same
+    /// operations, in the same order, as five calls of [`Lu5::solve`]). A product with the
+    /// inverse is then five independent dot products, where a solve's substitutions each wait
+    /// on the line before.
     fn inverse(&self) -> Jacobian {
-        let mut inverse = Jacobian::zeros();
-        for j in 0..5 {
-            inverse.set_column(j, &self.solve(&State::ith(j, 1.0)));
+        // rows of P I, P the row swaps of the factorisation
+        let mut b = [[0.0; 5]; 5];
+        for (i, row) in b.iter_mut().enumerate() {
+            row[i] = 1.0;
         }
-        inverse
+        for (k, &p) in self.pivot.iter().enumerate() {
+            b.swap(k, p);
+        }
+        for i in 1..5 {
+            let (solved, rest) = b.split_at_mut(i);
+            for (l, row) in self.a[i][..i].iter().zip(solved.iter()) {
+                for (v, s) in rest[0].iter_mut().zip(row) {
+                    *v -= l * s;
+                }
+            }
+        }
+        for i in (0..5).rev() {
+            let (head, solved) = b.split_at_mut(i + 1);
+            for (u, row) in self.a[i][i + 1..].iter().zip(solved.iter()) {
+                for (v, s) in head[i].iter_mut().zip(row) {
+                    *v -= u * s;
+                }
+            }
+            for v in head[i].iter_mut() {
+                *v *= self.inverse_diagonal[i];
+            }
+        }
+        Jacobian::from_fn(|i, j| b[i][j])
     }
 
     /// The solution of M x = b.
