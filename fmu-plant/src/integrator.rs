@@ -31,6 +31,14 @@ const MAX_SIMPLIFIED_ITERATIONS: usize = 7;
 const NEWTON_CONVERGED: f64 = 1e-3;
 const SAFETY: f64 = 0.9;
 const MAX_GROWTH: f64 = 4.0;
+/// A step reuses the previous step's Newton matrix when its h is the same (within this
+/// relative difference: a communication interval's last step is t1 - t, which rounds) and
+/// every stage of the previous step contracted at least this fast.
+const REUSE_SAME_STEP: f64 = 1e-9;
+const REUSE_RATE: f64 = 0.05;
+/// ... and when z = sqrt(|dv|) sgn(dv) has moved by at most this fraction of itself (the
+/// damper's stiffness is C_n / (2 |z|): near dv = 0 it changes fast).
+const REUSE_Z: f64 = 0.02;
 const MAX_SHRINK: f64 = 0.2;
 
 /// The right-hand side split as the integrator needs it.
@@ -61,11 +69,26 @@ pub struct Statistics {
     pub rhs_evaluations: u64,
 }
 
+/// A step's Newton matrix, inverted, with what it was made for: kept for the next step
+/// while it serves (same h, fast contraction).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NewtonMatrix {
+    /// h gamma
+    hg: f64,
+    /// z at the state the matrix was evaluated at (dY/dw depends on it)
+    z: f64,
+    inverse: Jacobian,
+}
+
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sdirk3 {
     /// The step size to try next; carried across communication steps.
     pub next_step: f64,
     pub statistics: Statistics,
+    /// The last accepted step's Newton matrix, if the next step may reuse it; carried across
+    /// communication steps (and in the FMU's state, so that a restored instance continues
+    /// bit for bit).
+    newton: Option<NewtonMatrix>,
 }
 
 fn to_newton(x: &State) -> State {
@@ -240,6 +263,7 @@ impl Sdirk3 {
         Sdirk3 {
             next_step: first_step,
             statistics: Statistics::default(),
+            newton: None,
         }
     }
 
@@ -324,6 +348,7 @@ impl Sdirk3 {
     }
 
     /// One SDIRK step of size h; `None` when a stage's Newton iteration did not converge.
+    /// With the previous step's Newton matrix when it may serve, else with a fresh one.
     fn attempt<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
@@ -333,31 +358,77 @@ impl Sdirk3 {
         tol: &Tolerances,
     ) -> Option<(State, f64)> {
         let hg = h * GAMMA;
-        let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
+        let z_now = to_newton(x)[WHEEL_VELOCITY];
+        if let Some(kept) = self.newton.take().filter(|m| {
+            (m.hg - hg).abs() <= REUSE_SAME_STEP * hg && (m.z - z_now).abs() <= REUSE_Z * m.z.abs()
+        }) {
+            let mut rate = 0.0;
+            // without the full iteration: a stage the kept matrix does not solve is solved
+            // again with a fresh one
+            if let Some(result) =
+                self.attempt_with(system, t, x, h, tol, Some(&kept), false, &mut rate)
+            {
+                if rate <= REUSE_RATE {
+                    self.newton = Some(kept);
+                }
+                return Some(result);
+            }
+        }
         // The three stages share h gamma: one Newton matrix, at the step's start, serves them
         // all (simplified Newton); a stage it does not solve falls back to the full iteration.
         let z = to_newton(x)[WHEEL_VELOCITY];
-        let inverse = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg)).map(|lu| lu.inverse());
-        let lu = inverse.as_ref();
-        let stage1 = self.solve_stage(system, lu, t + GAMMA * h, x, x, hg, &weight)?;
+        let fresh = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg)).map(|lu| NewtonMatrix {
+            hg,
+            z,
+            inverse: lu.inverse(),
+        });
+        let mut rate = 0.0;
+        let result = self.attempt_with(system, t, x, h, tol, fresh.as_ref(), true, &mut rate);
+        if rate <= REUSE_RATE {
+            self.newton = fresh;
+        }
+        result
+    }
+
+    /// One SDIRK step of size h with the Newton matrix `matrix`; `rate` is raised to the
+    /// slowest contraction of the simplified Newton iterations.
+    #[allow(clippy::too_many_arguments)]
+    fn attempt_with<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        t: f64,
+        x: &State,
+        h: f64,
+        tol: &Tolerances,
+        matrix: Option<&NewtonMatrix>,
+        full_newton: bool,
+        rate: &mut f64,
+    ) -> Option<(State, f64)> {
+        let hg = h * GAMMA;
+        let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
+        let lu = matrix.map(|m| &m.inverse);
+        let mut stage = |s: &mut Self, t: f64, base: &State, guess: &State| {
+            s.solve_stage(system, lu, t, base, guess, hg, &weight, full_newton, rate)
+        };
+        let stage1 = stage(self, t + GAMMA * h, x, x)?;
         let k1 = (stage1 - x) / hg;
         let base2 = x + k1 * (h * A21);
         // Each later stage starts from its base plus h gamma times the previous stage's slope.
         let guess2 = base2 + k1 * hg;
-        let stage2 = self.solve_stage(system, lu, t + C2 * h, &base2, &guess2, hg, &weight)?;
+        let stage2 = stage(self, t + C2 * h, &base2, &guess2)?;
         let k2 = (stage2 - base2) / hg;
         let base3 = x + k1 * (h * B1) + k2 * (h * B2);
         let guess3 = base3 + k2 * hg;
-        let stage3 = self.solve_stage(system, lu, t + h, &base3, &guess3, hg, &weight)?;
+        let stage3 = stage(self, t + h, &base3, &guess3)?;
         let k3 = (stage3 - base3) / hg;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
-        // so that stiff, decayed components do not dominate it. With J the full Jacobian at
-        // the step's start, (I - h gamma J) dY/dw is the step's Newton matrix (dz/dx dY/dw
-        // picks the z column), so the filter is dY/dw times its solve: no second LU.
+        // so that stiff, decayed components do not dominate it. With J the full Jacobian where
+        // the Newton matrix was evaluated, (I - h gamma J) dY/dw is that matrix (dz/dx dY/dw
+        // picks the z column), so the filter is dY/dw times its inverse: no second LU.
         let raw_error = (k1 * (B1 - B1_HAT) + k2 * (B2 - B2_HAT) + k3 * GAMMA) * h;
-        let filtered = lu
-            .map(|inverse| newton_to_state(z) * (inverse * raw_error))
+        let filtered = matrix
+            .map(|m| newton_to_state(m.z) * (m.inverse * raw_error))
             .filter(|e| e.iter().all(|v| v.is_finite()))
             .unwrap_or(raw_error);
         let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
@@ -391,13 +462,22 @@ impl Sdirk3 {
         guess: &State,
         hg: f64,
         weight: &State,
+        full_newton: bool,
+        rate: &mut f64,
     ) -> Option<State> {
-        lu.and_then(|inverse| self.simplified_newton(system, inverse, t, base, guess, hg, weight))
-            .or_else(|| {
-                [true, false]
-                    .into_iter()
-                    .find_map(|in_z| self.newton(system, t, base, guess, hg, weight, in_z))
-            })
+        lu.and_then(|inverse| {
+            self.simplified_newton(system, inverse, t, base, guess, hg, weight, rate)
+        })
+        .or_else(|| {
+            // the step's matrix is no longer fit to keep
+            *rate = f64::INFINITY;
+            if !full_newton {
+                return None;
+            }
+            [true, false]
+                .into_iter()
+                .find_map(|in_z| self.newton(system, t, base, guess, hg, weight, in_z))
+        })
     }
 
     /// Newton's method in w with a fixed matrix; `None` when it does not converge within
@@ -412,6 +492,7 @@ impl Sdirk3 {
         guess: &State,
         hg: f64,
         weight: &State,
+        worst_rate: &mut f64,
     ) -> Option<State> {
         let mut w = to_newton(guess);
         let mut y = *guess;
@@ -430,6 +511,9 @@ impl Sdirk3 {
             // The iteration contracts by the rate theta: what is left after this change is
             // about theta / (1 - theta) times it. (No rate after the first iteration.)
             let rate = (change / previous_change).sqrt();
+            if previous_change.is_finite() {
+                *worst_rate = worst_rate.max(rate);
+            }
             if previous_change.is_finite()
                 && rate < 0.9
                 && (rate / (1.0 - rate)).powi(2) * change <= NEWTON_CONVERGED_SUM_SQ
