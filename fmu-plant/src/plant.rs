@@ -62,6 +62,7 @@ impl Drive {
     }
 }
 
+#[inline]
 fn sgn(v: f64) -> f64 {
     if v > 0.0 {
         1.0
@@ -101,18 +102,21 @@ impl Physics {
 
     /// (M_s + M_u) g: what the tyre carries at static equilibrium, and so the most its force
     /// can fall below the static load before the wheel leaves the road.
+    #[inline]
     pub fn static_tyre_load(&self) -> f64 {
         (self.m_s + self.m_u) * STANDARD_GRAVITY
     }
 
     /// Whether the wheel is off the road: the linear tyre force K_t (r - x2) would pull the
     /// wheel down harder than the static load pushes it up.
+    #[inline]
     pub fn wheel_airborne(&self, x2: f64, road: f64) -> bool {
         self.tyre_lift_off && self.k_t * (road - x2) < -self.static_tyre_load()
     }
 
     /// F_t: the tyre force on the wheel, about static equilibrium. With lift-off it stops at
     /// -(M_s + M_u) g, where the real tyre's contact force reaches zero.
+    #[inline]
     pub fn tyre_force(&self, x2: f64, road: f64) -> f64 {
         let linear = self.k_t * (road - x2);
         if self.tyre_lift_off {
@@ -123,6 +127,7 @@ impl Physics {
     }
 
     /// F_stop(d): zero within the travel limit, a stiff spring beyond it.
+    #[inline]
     pub fn bump_stop_force(&self, d: f64) -> f64 {
         if d > self.x_b {
             -self.k_bs * (d - self.x_b)
@@ -134,6 +139,7 @@ impl Physics {
     }
 
     /// F_p without its square-root damper term, which the integrator treats apart.
+    #[inline]
     pub fn passive_force_smooth(&self, d: f64, dv: f64) -> f64 {
         -self.k_l * d - self.k_n * d.powi(3)
             + self.c_l * dv
@@ -142,17 +148,20 @@ impl Physics {
     }
 
     /// F_p: the passive suspension force on the body (equal and opposite on the wheel).
+    #[inline]
     pub fn passive_force(&self, d: f64, dv: f64) -> f64 {
         self.passive_force_smooth(d, dv) + self.c_n * dv.abs().sqrt() * sgn(dv)
     }
 
     /// q: the valve's load flow for spool position x6 at load pressure x5.
+    #[inline]
     pub fn valve_flow(&self, x5: f64, x6: f64) -> f64 {
         let drop = self.p_s - sgn(x6) * x5;
         x6 * drop.abs().sqrt() * sgn(drop)
     }
 
     /// F = A x5, zero for the passive car.
+    #[inline]
     pub fn actuator_force(&self, x5: f64) -> f64 {
         if self.actuator_enabled {
             self.area * x5
@@ -162,6 +171,7 @@ impl Physics {
     }
 
     /// dx/dt for the state x at time t, with the spool at x6.
+    #[inline]
     pub fn derivatives(&self, x: &State, x6: f64, road: f64) -> State {
         let d = x[BODY_POSITION] - x[WHEEL_POSITION];
         let dv = x[WHEEL_VELOCITY] - x[BODY_VELOCITY];
@@ -199,6 +209,7 @@ impl Physics {
 
     /// d(dx/dt)/dx except for the square-root damper, whose slope C_n / (2 sqrt|dv|) has no
     /// bound at dv = 0; [`Physics::sqrt_damper_direction`] carries it instead.
+    #[inline]
     pub fn jacobian_smooth(&self, x: &State, x6: f64, road: f64) -> Jacobian {
         let d = x[BODY_POSITION] - x[WHEEL_POSITION];
         let dv = x[WHEEL_VELOCITY] - x[BODY_VELOCITY];
@@ -241,6 +252,7 @@ impl Physics {
 
     /// How dx/dt changes with z = sqrt(|dv|) sgn(dv): the damper force C_n z pushes the body
     /// up and the wheel down.
+    #[inline]
     pub fn sqrt_damper_direction(&self) -> State {
         State::new(0.0, 0.0, self.c_n / self.m_s, -self.c_n / self.m_u, 0.0)
     }
@@ -248,6 +260,7 @@ impl Physics {
     /// Spool position after `elapsed` seconds from x6(0) = `start`, with the current
     /// u(s) = u0 + u1 s. Exact for a constant current, clamped to the hard stop (once at the
     /// stop, the spool stays there while the current pushes it outward).
+    #[inline]
     pub fn spool_position(&self, start: f64, u0: f64, u1: f64, elapsed: f64) -> f64 {
         if !self.actuator_enabled {
             return 0.0;
