@@ -411,22 +411,24 @@ impl Sdirk3 {
             s.solve_stage(system, lu, t, base, guess, hg, &weight, full_newton, rate)
         };
         let stage1 = stage(self, t + GAMMA * h, x, x)?;
-        let k1 = (stage1 - x) / hg;
-        let base2 = x + k1 * (h * A21);
+        // The stages' increments d_i = Y_i - base_i = h gamma k_i: with them the tableau's
+        // weights are constants over gamma and no division by h gamma is needed.
+        let d1 = stage1 - x;
+        let base2 = x + d1 * (A21 / GAMMA);
         // Each later stage starts from its base plus h gamma times the previous stage's slope.
-        let guess2 = base2 + k1 * hg;
+        let guess2 = base2 + d1;
         let stage2 = stage(self, t + C2 * h, &base2, &guess2)?;
-        let k2 = (stage2 - base2) / hg;
-        let base3 = x + k1 * (h * B1) + k2 * (h * B2);
-        let guess3 = base3 + k2 * hg;
+        let d2 = stage2 - base2;
+        let base3 = x + d1 * (B1 / GAMMA) + d2 * (B2 / GAMMA);
+        let guess3 = base3 + d2;
         let stage3 = stage(self, t + h, &base3, &guess3)?;
-        let k3 = (stage3 - base3) / hg;
+        let d3 = stage3 - base3;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
         // so that stiff, decayed components do not dominate it. With J the full Jacobian where
         // the Newton matrix was evaluated, (I - h gamma J) dY/dw is that matrix (dz/dx dY/dw
         // picks the z column), so the filter is dY/dw times its inverse: no second LU.
-        let raw_error = (k1 * (B1 - B1_HAT) + k2 * (B2 - B2_HAT) + k3 * GAMMA) * h;
+        let raw_error = d1 * ((B1 - B1_HAT) / GAMMA) + d2 * ((B2 - B2_HAT) / GAMMA) + d3;
         let filtered = matrix
             .map(|m| newton_to_state(m.z) * (m.inverse * raw_error))
             .filter(|e| e.iter().all(|v| v.is_finite()))
