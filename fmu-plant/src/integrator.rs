@@ -251,11 +251,21 @@ fn newton_matrix_in_z<S: SqrtDampedSystem>(
 ) -> Jacobian {
     let dy_dw = newton_to_state(z);
     let direction = system.sqrt_direction();
-    let mut df_dw = system.jacobian_smooth(t, y) * dy_dw;
-    for row in 0..5 {
-        df_dw[(row, WHEEL_VELOCITY)] += direction[row];
-    }
+    // df/dY dY/dw by the structure of dY/dw: column x3 gains column x4, column x4 is scaled
+    // by 2|z| (the same numbers as the full product, whose other terms are exact zeros).
+    let mut df_dw = system.jacobian_smooth(t, y);
+    let wheel = df_dw.column(WHEEL_VELOCITY).into_owned();
+    let body = df_dw.column(BODY_VELOCITY) + wheel;
+    df_dw.set_column(BODY_VELOCITY, &body);
+    df_dw.set_column(WHEEL_VELOCITY, &(wheel * (2.0 * z.abs()) + direction));
     dy_dw - df_dw * hg
+}
+
+/// dY/dw v by its structure: v except x4's entry, v3 + 2|z| v4.
+fn newton_to_state_times(z: f64, v: &State) -> State {
+    let mut out = *v;
+    out[WHEEL_VELOCITY] = v[BODY_VELOCITY] + 2.0 * z.abs() * v[WHEEL_VELOCITY];
+    out
 }
 
 impl Sdirk3 {
@@ -430,7 +440,7 @@ impl Sdirk3 {
         // picks the z column), so the filter is dY/dw times its inverse: no second LU.
         let raw_error = d1 * ((B1 - B1_HAT) / GAMMA) + d2 * ((B2 - B2_HAT) / GAMMA) + d3;
         let filtered = matrix
-            .map(|m| newton_to_state(m.z) * (m.inverse * raw_error))
+            .map(|m| newton_to_state_times(m.z, &(m.inverse * raw_error)))
             .filter(|e| e.iter().all(|v| v.is_finite()))
             .unwrap_or(raw_error);
         let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
