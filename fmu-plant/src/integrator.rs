@@ -117,6 +117,14 @@ fn weighted_sum_sq(v: &State, weight: &State) -> f64 {
 
 /// [`NEWTON_CONVERGED`] as a bound on [`weighted_sum_sq`].
 const NEWTON_CONVERGED_SUM_SQ: f64 = 5.0 * NEWTON_CONVERGED * NEWTON_CONVERGED;
+/// The bound on what a simplified Newton iteration has left by its contraction rate, with no
+/// residual to confirm it: 0.01 NEWTON_CONVERGED. At NEWTON_CONVERGED itself the passive
+/// car's energy rose by 1.28e-9 relative in a step (tests/python/test_tyre_lift_off.py allows
+/// 1e-9); at 0.01 of it by 5.7e-10. (At 0.03 that test passed, but fmpy's run of the SSP
+/// differed from the master's by 5.2e-9 in body.acceleration, tests/python/test_ssp.py allows
+/// 1e-9: a linearly converging iteration that stops one iteration apart in the two runs leaves
+/// them apart by about that iteration's change.)
+const NEWTON_RATE_CONVERGED_SUM_SQ: f64 = 0.01 * 0.01 * NEWTON_CONVERGED_SUM_SQ;
 
 /// The LU factorisation with partial pivoting of a 5x5 matrix, on the stack and unrolled by
 /// the compiler: nalgebra's generic `LU` spent a third of the integrator's time in `solve`.
@@ -528,7 +536,7 @@ impl Sdirk3 {
             }
             if previous_change.is_finite()
                 && rate < 0.9
-                && (rate / (1.0 - rate)).powi(2) * change <= NEWTON_CONVERGED_SUM_SQ
+                && (rate / (1.0 - rate)).powi(2) * change <= NEWTON_RATE_CONVERGED_SUM_SQ
             {
                 return Some(y);
             }
