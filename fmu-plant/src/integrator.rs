@@ -12,7 +12,6 @@
 //! damper force C_n z is linear and the Newton matrix stays bounded.
 
 use crate::plant::{Jacobian, State, BODY_VELOCITY, WHEEL_VELOCITY};
-use nalgebra::linalg::LU;
 
 /// The root of x^3 - 3x^2 + 3x/2 - 1/6 in (1/6, 1/2): the method is L-stable and order 3.
 const GAMMA: f64 = 0.435_866_521_508_459;
@@ -26,9 +25,20 @@ const B1_HAT: f64 = 1.0 - B2_HAT;
 /// Local error of the embedded pair is O(h^3).
 const ERROR_EXPONENT: f64 = -1.0 / 3.0;
 const MAX_NEWTON_ITERATIONS: usize = 10;
+/// Iterations of the simplified Newton iteration (one matrix per step) before a stage falls
+/// back to the full Newton iteration.
+const MAX_SIMPLIFIED_ITERATIONS: usize = 7;
 const NEWTON_CONVERGED: f64 = 1e-3;
 const SAFETY: f64 = 0.9;
 const MAX_GROWTH: f64 = 4.0;
+/// A step reuses the previous step's Newton matrix when its h is the same (within this
+/// relative difference: a communication interval's last step is t1 - t, which rounds) and
+/// every stage of the previous step contracted at least this fast.
+const REUSE_SAME_STEP: f64 = 1e-9;
+const REUSE_RATE: f64 = 0.05;
+/// ... and when z = sqrt(|dv|) sgn(dv) has moved by at most this fraction of itself (the
+/// damper's stiffness is C_n / (2 |z|): near dv = 0 it changes fast).
+const REUSE_Z: f64 = 0.02;
 const MAX_SHRINK: f64 = 0.2;
 
 /// The right-hand side split as the integrator needs it.
@@ -59,11 +69,26 @@ pub struct Statistics {
     pub rhs_evaluations: u64,
 }
 
+/// A step's Newton matrix, inverted, with what it was made for: kept for the next step
+/// while it serves (same h, fast contraction).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct NewtonMatrix {
+    /// h gamma
+    hg: f64,
+    /// z at the state the matrix was evaluated at (dY/dw depends on it)
+    z: f64,
+    inverse: Jacobian,
+}
+
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sdirk3 {
     /// The step size to try next; carried across communication steps.
     pub next_step: f64,
     pub statistics: Statistics,
+    /// The last accepted step's Newton matrix, if the next step may reuse it; carried across
+    /// communication steps (and in the FMU's state, so that a restored instance continues
+    /// bit for bit).
+    newton: Option<NewtonMatrix>,
 }
 
 fn to_newton(x: &State) -> State {
@@ -84,11 +109,179 @@ fn weighted_rms(v: &State, scale: &State) -> f64 {
     (v.component_div(scale).norm_squared() / 5.0).sqrt()
 }
 
+/// 5 weighted_rms(v, scale)^2, with `weight` = 1 / scale: the Newton iterations' norm, free of
+/// divisions and square roots.
+fn weighted_sum_sq(v: &State, weight: &State) -> f64 {
+    v.component_mul(weight).norm_squared()
+}
+
+/// [`NEWTON_CONVERGED`] as a bound on [`weighted_sum_sq`].
+const NEWTON_CONVERGED_SUM_SQ: f64 = 5.0 * NEWTON_CONVERGED * NEWTON_CONVERGED;
+/// The bound on what a simplified Newton iteration has left by its contraction rate, with no
+/// residual to confirm it: 0.01 NEWTON_CONVERGED. At NEWTON_CONVERGED itself the passive
+/// car's energy rose by 1.28e-9 relative in a step (tests/python/test_tyre_lift_off.py allows
+/// 1e-9); at 0.01 of it by 5.7e-10. (At 0.03 that test passed, but fmpy's run of the SSP
+/// differed from the master's by 5.2e-9 in body.acceleration, tests/python/test_ssp.py allows
+/// 1e-9: a linearly converging iteration that stops one iteration apart in the two runs leaves
+/// them apart by about that iteration's change.)
+const NEWTON_RATE_CONVERGED_SUM_SQ: f64 = 0.01 * 0.01 * NEWTON_CONVERGED_SUM_SQ;
+
+/// The LU factorisation with partial pivoting of a 5x5 matrix, on the stack and unrolled by
+/// the compiler: nalgebra's generic `LU` spent a third of the integrator's time in `solve`.
+#[derive(Debug, Clone, Copy)]
+struct Lu5 {
+    /// L below the diagonal (unit diagonal implied), U on and above it, rows permuted.
+    a: [[f64; 5]; 5],
+    /// 1 / U's diagonal.
+    inverse_diagonal: [f64; 5],
+    /// At elimination step k, row k was swapped with row pivot[k].
+    pivot: [usize; 5],
+}
+
+impl Lu5 {
+    /// `None` when the matrix is singular or not finite.
+    fn factor(m: &Jacobian) -> Option<Lu5> {
+        let mut a = [[0.0; 5]; 5];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = m[(i, j)];
+            }
+        }
+        let mut pivot = [0; 5];
+        let mut inverse_diagonal = [0.0; 5];
+        for k in 0..5 {
+            let mut p = k;
+            for i in k + 1..5 {
+                if a[i][k].abs() > a[p][k].abs() {
+                    p = i;
+                }
+            }
+            let diagonal = a[p][k];
+            if diagonal == 0.0 || !diagonal.is_finite() {
+                return None;
+            }
+            a.swap(k, p);
+            pivot[k] = p;
+            inverse_diagonal[k] = 1.0 / diagonal;
+            let row_k = a[k];
+            for row in a.iter_mut().skip(k + 1) {
+                let l = row[k] * inverse_diagonal[k];
+                row[k] = l;
+                for j in k + 1..5 {
+                    row[j] -= l * row_k[j];
+                }
+            }
+        }
+        Some(Lu5 {
+            a,
+            inverse_diagonal,
+            pivot,
+        })
+    }
+
+    /// M^-1: the solves for the five columns of the identity done together, row by row, so
+    /// that each line of the substitutions is one operation on a whole row (the same
+    /// operations, in the same order, as five calls of [`Lu5::solve`]). A product with the
+    /// inverse is then five independent dot products, where a solve's substitutions each wait
+    /// on the line before.
+    fn inverse(&self) -> Jacobian {
+        // rows of P I, P the row swaps of the factorisation
+        let mut b = [[0.0; 5]; 5];
+        for (i, row) in b.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        for (k, &p) in self.pivot.iter().enumerate() {
+            b.swap(k, p);
+        }
+        for i in 1..5 {
+            let (solved, rest) = b.split_at_mut(i);
+            for (l, row) in self.a[i][..i].iter().zip(solved.iter()) {
+                for (v, s) in rest[0].iter_mut().zip(row) {
+                    *v -= l * s;
+                }
+            }
+        }
+        for i in (0..5).rev() {
+            let (head, solved) = b.split_at_mut(i + 1);
+            for (u, row) in self.a[i][i + 1..].iter().zip(solved.iter()) {
+                for (v, s) in head[i].iter_mut().zip(row) {
+                    *v -= u * s;
+                }
+            }
+            for v in head[i].iter_mut() {
+                *v *= self.inverse_diagonal[i];
+            }
+        }
+        Jacobian::from_fn(|i, j| b[i][j])
+    }
+
+    /// The solution of M x = b.
+    fn solve(&self, b: &State) -> State {
+        let mut x = [b[0], b[1], b[2], b[3], b[4]];
+        for (k, &p) in self.pivot.iter().enumerate() {
+            x.swap(k, p);
+        }
+        for i in 1..5 {
+            let (solved, rest) = x.split_at_mut(i);
+            rest[0] = self.a[i][..i]
+                .iter()
+                .zip(solved.iter())
+                .fold(rest[0], |sum, (l, v)| sum - l * v);
+        }
+        for i in (0..5).rev() {
+            let (head, solved) = x.split_at_mut(i + 1);
+            let sum = self.a[i][i + 1..]
+                .iter()
+                .zip(solved.iter())
+                .fold(head[i], |sum, (u, v)| sum - u * v);
+            head[i] = sum * self.inverse_diagonal[i];
+        }
+        State::from(x)
+    }
+}
+
+/// dY/dw at z: the identity except x4 = x3 + z |z|.
+fn newton_to_state(z: f64) -> Jacobian {
+    let mut dy_dw = Jacobian::identity();
+    dy_dw[(WHEEL_VELOCITY, BODY_VELOCITY)] = 1.0;
+    dy_dw[(WHEEL_VELOCITY, WHEEL_VELOCITY)] = 2.0 * z.abs();
+    dy_dw
+}
+
+/// The Newton matrix of a stage in the variables w: dY/dw - h gamma df/dw at (t, y), where
+/// df/dw is the smooth Jacobian times dY/dw plus the damper's direction in the z column.
+fn newton_matrix_in_z<S: SqrtDampedSystem>(
+    system: &S,
+    t: f64,
+    y: &State,
+    z: f64,
+    hg: f64,
+) -> Jacobian {
+    let dy_dw = newton_to_state(z);
+    let direction = system.sqrt_direction();
+    // df/dY dY/dw by the structure of dY/dw: column x3 gains column x4, column x4 is scaled
+    // by 2|z| (the same numbers as the full product, whose other terms are exact zeros).
+    let mut df_dw = system.jacobian_smooth(t, y);
+    let wheel = df_dw.column(WHEEL_VELOCITY).into_owned();
+    let body = df_dw.column(BODY_VELOCITY) + wheel;
+    df_dw.set_column(BODY_VELOCITY, &body);
+    df_dw.set_column(WHEEL_VELOCITY, &(wheel * (2.0 * z.abs()) + direction));
+    dy_dw - df_dw * hg
+}
+
+/// dY/dw v by its structure: v except x4's entry, v3 + 2|z| v4.
+fn newton_to_state_times(z: f64, v: &State) -> State {
+    let mut out = *v;
+    out[WHEEL_VELOCITY] = v[BODY_VELOCITY] + 2.0 * z.abs() * v[WHEEL_VELOCITY];
+    out
+}
+
 impl Sdirk3 {
     pub fn new(first_step: f64) -> Self {
         Sdirk3 {
             next_step: first_step,
             statistics: Statistics::default(),
+            newton: None,
         }
     }
 
@@ -173,6 +366,7 @@ impl Sdirk3 {
     }
 
     /// One SDIRK step of size h; `None` when a stage's Newton iteration did not converge.
+    /// With the previous step's Newton matrix when it may serve, else with a fresh one.
     fn attempt<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
@@ -182,23 +376,79 @@ impl Sdirk3 {
         tol: &Tolerances,
     ) -> Option<(State, f64)> {
         let hg = h * GAMMA;
-        let scale = tol.absolute + x.abs() * tol.relative;
+        let z_now = to_newton(x)[WHEEL_VELOCITY];
+        if let Some(kept) = self.newton.take().filter(|m| {
+            (m.hg - hg).abs() <= REUSE_SAME_STEP * hg && (m.z - z_now).abs() <= REUSE_Z * m.z.abs()
+        }) {
+            let mut rate = 0.0;
+            // without the full iteration: a stage the kept matrix does not solve is solved
+            // again with a fresh one
+            if let Some(result) =
+                self.attempt_with(system, t, x, h, tol, Some(&kept), false, &mut rate)
+            {
+                if rate <= REUSE_RATE {
+                    self.newton = Some(kept);
+                }
+                return Some(result);
+            }
+        }
+        // The three stages share h gamma: one Newton matrix, at the step's start, serves them
+        // all (simplified Newton); a stage it does not solve falls back to the full iteration.
+        let z = to_newton(x)[WHEEL_VELOCITY];
+        let fresh = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg)).map(|lu| NewtonMatrix {
+            hg,
+            z,
+            inverse: lu.inverse(),
+        });
+        let mut rate = 0.0;
+        let result = self.attempt_with(system, t, x, h, tol, fresh.as_ref(), true, &mut rate);
+        if rate <= REUSE_RATE {
+            self.newton = fresh;
+        }
+        result
+    }
 
-        let stage1 = self.solve_stage(system, t + GAMMA * h, x, x, hg, &scale)?;
-        let k1 = (stage1 - x) / hg;
-        let base2 = x + k1 * (h * A21);
-        let stage2 = self.solve_stage(system, t + C2 * h, &base2, &stage1, hg, &scale)?;
-        let k2 = (stage2 - base2) / hg;
-        let base3 = x + k1 * (h * B1) + k2 * (h * B2);
-        let stage3 = self.solve_stage(system, t + h, &base3, &stage2, hg, &scale)?;
-        let k3 = (stage3 - base3) / hg;
+    /// One SDIRK step of size h with the Newton matrix `matrix`; `rate` is raised to the
+    /// slowest contraction of the simplified Newton iterations.
+    #[allow(clippy::too_many_arguments)]
+    fn attempt_with<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        t: f64,
+        x: &State,
+        h: f64,
+        tol: &Tolerances,
+        matrix: Option<&NewtonMatrix>,
+        full_newton: bool,
+        rate: &mut f64,
+    ) -> Option<(State, f64)> {
+        let hg = h * GAMMA;
+        let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
+        let lu = matrix.map(|m| &m.inverse);
+        let mut stage = |s: &mut Self, t: f64, base: &State, guess: &State| {
+            s.solve_stage(system, lu, t, base, guess, hg, &weight, full_newton, rate)
+        };
+        let stage1 = stage(self, t + GAMMA * h, x, x)?;
+        // The stages' increments d_i = Y_i - base_i = h gamma k_i: with them the tableau's
+        // weights are constants over gamma and no division by h gamma is needed.
+        let d1 = stage1 - x;
+        let base2 = x + d1 * (A21 / GAMMA);
+        // Each later stage starts from its base plus h gamma times the previous stage's slope.
+        let guess2 = base2 + d1;
+        let stage2 = stage(self, t + C2 * h, &base2, &guess2)?;
+        let d2 = stage2 - base2;
+        let base3 = x + d1 * (B1 / GAMMA) + d2 * (B2 / GAMMA);
+        let guess3 = base3 + d2;
+        let stage3 = stage(self, t + h, &base3, &guess3)?;
+        let d3 = stage3 - base3;
 
         // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
-        // so that stiff, decayed components do not dominate it.
-        let raw_error = (k1 * (B1 - B1_HAT) + k2 * (B2 - B2_HAT) + k3 * GAMMA) * h;
-        let iteration = Jacobian::identity() - self.full_jacobian(system, t + h, &stage3) * hg;
-        let filtered = LU::new(iteration)
-            .solve(&raw_error)
+        // so that stiff, decayed components do not dominate it. With J the full Jacobian where
+        // the Newton matrix was evaluated, (I - h gamma J) dY/dw is that matrix (dz/dx dY/dw
+        // picks the z column), so the filter is dY/dw times its inverse: no second LU.
+        let raw_error = d1 * ((B1 - B1_HAT) / GAMMA) + d2 * ((B2 - B2_HAT) / GAMMA) + d3;
+        let filtered = matrix
+            .map(|m| newton_to_state_times(m.z, &(m.inverse * raw_error)))
             .filter(|e| e.iter().all(|v| v.is_finite()))
             .unwrap_or(raw_error);
         let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
@@ -218,21 +468,92 @@ impl Sdirk3 {
         j
     }
 
-    /// Solves Y = base + h gamma f(t, Y) by Newton's method in the variables w. Where that
-    /// iteration is singular (a vanishing damper coefficient at dv = 0 leaves z without
-    /// influence), it is solved in the plain state variables instead.
+    /// Solves Y = base + h gamma f(t, Y): first by the simplified Newton iteration in the
+    /// variables w with the inverse `lu` of the step's matrix (`None` if singular), then, if that does not converge, by the full
+    /// Newton iteration in w. Where that is singular (a vanishing damper coefficient at
+    /// dv = 0 leaves z without influence), it is solved in the plain state variables instead.
+    #[allow(clippy::too_many_arguments)]
     fn solve_stage<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
+        lu: Option<&Jacobian>,
         t: f64,
         base: &State,
         guess: &State,
         hg: f64,
-        scale: &State,
+        weight: &State,
+        full_newton: bool,
+        rate: &mut f64,
     ) -> Option<State> {
-        [true, false]
-            .into_iter()
-            .find_map(|in_z| self.newton(system, t, base, guess, hg, scale, in_z))
+        lu.and_then(|inverse| {
+            self.simplified_newton(system, inverse, t, base, guess, hg, weight, rate)
+        })
+        .or_else(|| {
+            // the step's matrix is no longer fit to keep
+            *rate = f64::INFINITY;
+            if !full_newton {
+                return None;
+            }
+            [true, false]
+                .into_iter()
+                .find_map(|in_z| self.newton(system, t, base, guess, hg, weight, in_z))
+        })
+    }
+
+    /// Newton's method in w with a fixed matrix; `None` when it does not converge within
+    /// [`MAX_SIMPLIFIED_ITERATIONS`] or stops contracting.
+    #[allow(clippy::too_many_arguments)]
+    fn simplified_newton<S: SqrtDampedSystem>(
+        &mut self,
+        system: &S,
+        inverse: &Jacobian,
+        t: f64,
+        base: &State,
+        guess: &State,
+        hg: f64,
+        weight: &State,
+        worst_rate: &mut f64,
+    ) -> Option<State> {
+        let mut w = to_newton(guess);
+        let mut y = *guess;
+        self.statistics.rhs_evaluations += 1;
+        let mut r = y - base - system.rhs(t, &y) * hg;
+        let mut previous_change = f64::INFINITY;
+        for _ in 0..MAX_SIMPLIFIED_ITERATIONS {
+            let delta = -(inverse * r);
+            w += delta;
+            let y_next = from_newton(&w);
+            if !y_next.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            let change = weighted_sum_sq(&(y_next - y), weight);
+            y = y_next;
+            // The iteration contracts by the rate theta: what is left after this change is
+            // about theta / (1 - theta) times it. (No rate after the first iteration.)
+            let rate = (change / previous_change).sqrt();
+            if previous_change.is_finite() {
+                *worst_rate = worst_rate.max(rate);
+            }
+            if previous_change.is_finite()
+                && rate < 0.9
+                && (rate / (1.0 - rate)).powi(2) * change <= NEWTON_RATE_CONVERGED_SUM_SQ
+            {
+                return Some(y);
+            }
+            // a contraction rate near one will not converge in time: refactor instead
+            if rate >= 0.9 {
+                return None;
+            }
+            self.statistics.rhs_evaluations += 1;
+            r = y - base - system.rhs(t, &y) * hg;
+            if change <= NEWTON_CONVERGED_SUM_SQ
+                && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
+            {
+                return Some(y);
+            }
+            previous_change = change;
+        }
+        None
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -243,10 +564,9 @@ impl Sdirk3 {
         base: &State,
         guess: &State,
         hg: f64,
-        scale: &State,
+        weight: &State,
         in_z: bool,
     ) -> Option<State> {
-        let direction = system.sqrt_direction();
         let forward = |w: &State| if in_z { from_newton(w) } else { *w };
         let mut w = if in_z { to_newton(guess) } else { *guess };
         let mut y = forward(&w);
@@ -257,41 +577,34 @@ impl Sdirk3 {
         let mut r = residual(&y, self);
         for _ in 0..MAX_NEWTON_ITERATIONS {
             let newton_matrix = if in_z {
-                // dY/dw: identity except x4 = x3 + z |z|.
-                let z = w[WHEEL_VELOCITY];
-                let mut dy_dw = Jacobian::identity();
-                dy_dw[(WHEEL_VELOCITY, BODY_VELOCITY)] = 1.0;
-                dy_dw[(WHEEL_VELOCITY, WHEEL_VELOCITY)] = 2.0 * z.abs();
-                let mut df_dw = system.jacobian_smooth(t, &y) * dy_dw;
-                for row in 0..5 {
-                    df_dw[(row, WHEEL_VELOCITY)] += direction[row];
-                }
-                dy_dw - df_dw * hg
+                newton_matrix_in_z(system, t, &y, w[WHEEL_VELOCITY], hg)
             } else {
                 Jacobian::identity() - self.full_jacobian(system, t, &y) * hg
             };
-            let delta = LU::new(newton_matrix).solve(&(-r))?;
+            let delta = Lu5::factor(&newton_matrix)?.solve(&(-r));
             if !delta.iter().all(|v| v.is_finite()) {
                 return None;
             }
             // Damped update: halve until the residual does not grow.
-            let norm_before = weighted_rms(&r, scale);
+            let norm_before = weighted_sum_sq(&r, weight);
             let mut step = 1.0;
             let (mut w_next, mut y_next, mut r_next);
             loop {
                 w_next = w + delta * step;
                 y_next = forward(&w_next);
                 r_next = residual(&y_next, self);
-                if weighted_rms(&r_next, scale) <= norm_before || step < 1.0 / 16.0 {
+                if weighted_sum_sq(&r_next, weight) <= norm_before || step < 1.0 / 16.0 {
                     break;
                 }
                 step *= 0.5;
             }
-            let change = weighted_rms(&(y_next - y), scale);
+            let change = weighted_sum_sq(&(y_next - y), weight);
             w = w_next;
             y = y_next;
             r = r_next;
-            if change <= NEWTON_CONVERGED && weighted_rms(&r, scale) <= NEWTON_CONVERGED {
+            if change <= NEWTON_CONVERGED_SUM_SQ
+                && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
+            {
                 return Some(y);
             }
         }
