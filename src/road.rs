@@ -87,17 +87,34 @@ pub fn iso8608_reference_psd(class: char) -> Option<f64> {
 /// Spatial frequency band of ISO 8608 used for the synthesis [cycles/m].
 pub const ISO8608_BAND: (f64, f64) = (0.011, 2.83);
 
+/// A complex number, (re, im), for the ISO 8608 sum.
+#[derive(Debug, Clone, Copy)]
+struct Complex(f64, f64);
+
+impl Complex {
+    #[inline]
+    fn mul(self, o: Complex) -> Complex {
+        Complex(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+    }
+    #[inline]
+    fn add(self, o: Complex) -> Complex {
+        Complex(self.0 + o.0, self.1 + o.1)
+    }
+}
+
 /// A road ready to evaluate.
 #[derive(Debug, Clone)]
 pub enum Road {
     Spec(RoadSpec),
-    /// sum of a_i cos(2 pi n_i v t + phi_i)
+    /// sum of a_i cos(2 pi n_i v t + phi_i) over equally spaced n_i = n_0 + i dn
     Harmonics {
         speed: f64,
         amplitudes: Vec<f64>,
         frequencies: Vec<f64>,
         phases: Vec<f64>,
         fade_in: f64,
+        /// a_i e^(i phi_i), for [`Road::elevation`]'s polynomial form
+        coefficients: Vec<(f64, f64)>,
     },
 }
 
@@ -201,13 +218,18 @@ impl RoadSpec {
                 let frequencies: Vec<f64> =
                     (0..harmonics).map(|i| lo + (i as f64 + 0.5) * dn).collect();
                 // Each harmonic carries the PSD's power in its band: a_i^2 / 2 = G_d(n_i) dn.
-                let amplitudes = frequencies
+                let amplitudes: Vec<f64> = frequencies
                     .iter()
                     .map(|n| (2.0 * g0 * (n / 0.1).powi(-2) * dn).sqrt())
                     .collect();
                 let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-                let phases = (0..harmonics)
+                let phases: Vec<f64> = (0..harmonics)
                     .map(|_| rng.random_range(0.0..2.0 * PI))
+                    .collect();
+                let coefficients = amplitudes
+                    .iter()
+                    .zip(&phases)
+                    .map(|(a, phi): (&f64, &f64)| (a * phi.cos(), a * phi.sin()))
                     .collect();
                 Road::Harmonics {
                     speed,
@@ -215,6 +237,7 @@ impl RoadSpec {
                     frequencies,
                     phases,
                     fade_in,
+                    coefficients,
                 }
             }
             ref other => Road::Spec(other.clone()),
@@ -228,18 +251,46 @@ impl Road {
         match self {
             Road::Harmonics {
                 speed,
-                amplitudes,
                 frequencies,
-                phases,
                 fade_in,
+                coefficients,
+                ..
             } => {
+                // The frequencies are equally spaced, n_i = n_0 + i dn, so the sum is
+                // Re[e^(i 2 pi n_0 x) P(w)] with P(w) = sum (a_i e^(i phi_i)) w^i and
+                // w = e^(i 2 pi dn x): one complex multiply-add per harmonic (Horner) instead
+                // of a cosine; |w| = 1 keeps Horner's rounding at a few ulps of sum |a_i|.
                 let x = speed * t;
-                let profile: f64 = amplitudes
-                    .iter()
-                    .zip(frequencies)
-                    .zip(phases)
-                    .map(|((a, n), phi)| a * (2.0 * PI * n * x + phi).cos())
-                    .sum();
+                let (n0, dn) = match frequencies.as_slice() {
+                    [] => return 0.0,
+                    [only] => (*only, 0.0),
+                    [first, second, ..] => (*first, second - first),
+                };
+                let w = (2.0 * PI * dn * x).sin_cos();
+                let w = Complex(w.1, w.0);
+                // four interleaved Horner chains in w^4 (independent, so they overlap in the
+                // pipeline): P(w) = P_0(w^4) + w P_1(w^4) + w^2 P_2(w^4) + w^3 P_3(w^4)
+                let w2 = w.mul(w);
+                let w4 = w2.mul(w2);
+                let mut chains = [Complex(0.0, 0.0); 4];
+                let blocks = coefficients.chunks_exact(4);
+                let tail = blocks.remainder();
+                for (j, c) in tail.iter().enumerate() {
+                    chains[j] = Complex(c.0, c.1);
+                }
+                for block in blocks.rev() {
+                    for (chain, c) in chains.iter_mut().zip(block) {
+                        *chain = chain.mul(w4).add(Complex(c.0, c.1));
+                    }
+                }
+                // (the remainder, the highest powers, started the chains)
+                let p = chains[0]
+                    .add(w.mul(chains[1]))
+                    .add(w2.mul(chains[2]))
+                    .add(w2.mul(w).mul(chains[3]));
+                let (p_re, p_im) = (p.0, p.1);
+                let angle = 2.0 * PI * n0 * x;
+                let profile = p_re * angle.cos() - p_im * angle.sin();
                 let ramp = if t >= *fade_in {
                     1.0
                 } else if t <= 0.0 {
@@ -350,7 +401,67 @@ mod tests {
         );
         let again = spec.build();
         assert_eq!(road.elevation(1.234), again.elevation(1.234));
+        // the polynomial form against the sum of cosines written out, over 1e4 s at 30 m/s
+        let Road::Harmonics {
+            frequencies,
+            phases,
+            ..
+        } = &road
+        else {
+            panic!("harmonics expected");
+        };
+        let scale: f64 = amplitudes.iter().sum();
+        for t in [1.0, 1.5, 7.25, 99.999, 1234.5678, 9999.999] {
+            let x = 20.0 * t;
+            let direct: f64 = amplitudes
+                .iter()
+                .zip(frequencies)
+                .zip(phases)
+                .map(|((a, n), phi)| a * (2.0 * PI * n * x + phi).cos())
+                .sum();
+            let error = (road.elevation(t) - direct).abs() / scale;
+            // Far down the road both forms lose phase to f64 (at x = 2e5 m an angle of 3.5e6
+            // rad has an ulp of 5e-10 rad), and they round differently
+            let bound = if t < 100.0 { 1e-12 } else { 1e-10 };
+            assert!(error < bound, "t = {t}: {error:e}");
+        }
         // faded in: the car starts on a flat road
         assert_eq!(road.elevation(0.0), 0.0);
+    }
+
+    /// The polynomial form for every remainder of the four chains, and for one harmonic.
+    #[test]
+    fn iso8608_sum_of_any_length_equals_its_cosines() {
+        for harmonics in [1, 2, 3, 5, 1003] {
+            let road = RoadSpec::Iso8608 {
+                class: 'D',
+                speed: 15.0,
+                seed: 7,
+                harmonics,
+                fade_in: 0.5,
+            }
+            .build();
+            let Road::Harmonics {
+                amplitudes,
+                frequencies,
+                phases,
+                ..
+            } = &road
+            else {
+                panic!("harmonics expected");
+            };
+            let scale: f64 = amplitudes.iter().sum();
+            for t in [0.75, 3.0, 42.42] {
+                let x = 15.0 * t;
+                let direct: f64 = amplitudes
+                    .iter()
+                    .zip(frequencies)
+                    .zip(phases)
+                    .map(|((a, n), phi)| a * (2.0 * PI * n * x + phi).cos())
+                    .sum();
+                let error = (road.elevation(t) - direct).abs() / scale;
+                assert!(error < 1e-12, "{harmonics} harmonics, t = {t}: {error:e}");
+            }
+        }
     }
 }
