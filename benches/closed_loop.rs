@@ -123,13 +123,54 @@ fn direct_run(
     )
 }
 
-fn master(scenario: &Scenario) -> (f64, f64) {
+/// The RMS of one column, taken row by row: the master's loop with an observer that
+/// allocates nothing, as a streamed run's.
+struct Rms {
+    column: usize,
+    name: &'static str,
+    sum_sq: f64,
+    rows: u64,
+}
+
+impl cosim::Observer for Rms {
+    fn columns(&mut self, names: &[String]) -> Result<(), cosim::ObserverError> {
+        self.column = names
+            .iter()
+            .position(|n| n == self.name)
+            .ok_or_else(|| cosim::ObserverError::new(format!("{} not recorded", self.name)))?;
+        Ok(())
+    }
+    fn row(&mut self, values: &[cosim::Value]) -> Result<(), cosim::ObserverError> {
+        // the start adds nothing, as in the measures
+        if self.rows > 0 {
+            self.sum_sq += values[self.column].as_f64().unwrap_or(f64::NAN).powi(2);
+        }
+        self.rows += 1;
+        Ok(())
+    }
+    fn log(&mut self, _: cosim::LogEntry) {}
+}
+
+/// (loading and instantiating [s], the run's loop [s], RMS body acceleration)
+fn master(scenario: &Scenario) -> (f64, f64, f64) {
     let started = Instant::now();
-    let results = active_suspension::system::run_scenario(scenario, true).expect("the master runs");
-    let seconds = started.elapsed().as_secs_f64();
-    let acc = results.column("plant:body.acceleration").expect("recorded");
-    let rms = (acc[1..].iter().map(|a| a * a).sum::<f64>() / (acc.len() - 1) as f64).sqrt();
-    (seconds, rms)
+    let (mut master, setup) =
+        active_suspension::system::assemble(scenario, true).expect("the master assembles");
+    let assembled = started.elapsed().as_secs_f64();
+    let mut rms = Rms {
+        column: 0,
+        name: "plant:body.acceleration",
+        sum_sq: 0.0,
+        rows: 0,
+    };
+    let started = Instant::now();
+    master.stream(&setup, &mut rms).expect("the master runs");
+    let looped = started.elapsed().as_secs_f64();
+    (
+        assembled,
+        looped,
+        (rms.sum_sq / (rms.rows - 1) as f64).sqrt(),
+    )
 }
 
 /// max |body.position - reference| over the run, the run's measures and the integrator's
@@ -182,7 +223,8 @@ fn main() {
         m.push(master(&scenario));
     }
     let (direct_s, direct_rms) = best(d.into_iter());
-    let (master_s, master_rms) = best(m.into_iter());
+    let assemble_s = m.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
+    let (master_s, master_rms) = best(m.iter().map(|r| (r.1, r.2)));
     println!("paper-bump closed loop, {stop} s at {h} s ({steps} communication steps), best of {REPEATS}");
     println!(
         "{:<34} {:>10} {:>12} {:>14} {:>10}",
@@ -198,8 +240,12 @@ fn main() {
             stop / s
         );
     }
+    println!(
+        "master: loading and instantiating both FMUs {:.2} ms, apart from its loop above",
+        assemble_s * 1e3
+    );
     println!("master / direct = {:.3}", master_s / direct_s);
     let (error, measures) = direct_accuracy(stop, h);
     println!("direct path: max |x1 - x1(rtol 1e-10)| = {error:.2e} m");
-    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
+    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"assemble_s\": {assemble_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
 }
