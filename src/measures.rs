@@ -142,6 +142,21 @@ impl RunningMeasures {
     }
 }
 
+/// As an observer the measures take a streamed run's rows themselves; nothing is kept.
+impl cosim::Observer for RunningMeasures {
+    fn columns(&mut self, names: &[String]) -> Result<(), cosim::ObserverError> {
+        *self = RunningMeasures::new(names);
+        Ok(())
+    }
+
+    fn row(&mut self, values: &[Value]) -> Result<(), cosim::ObserverError> {
+        self.push(values);
+        Ok(())
+    }
+
+    fn log(&mut self, _: cosim::LogEntry) {}
+}
+
 impl Measures {
     /// From a run's recorded rows, by the running measures of the SuspensionMeasures FMU
     /// (fmu_measures::measures::Running): one implementation for the FMU and the reports.

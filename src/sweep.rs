@@ -4,7 +4,7 @@
 use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{ParameterValue, Scenario};
-use crate::system::{run_scenario, AssembleError};
+use crate::system::AssembleError;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -60,9 +60,19 @@ fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
 }
 
 /// The measures of one run of a scenario, active or passive.
+///
+/// The run is streamed into the measures: no row is kept, so the threads of a sweep do not
+/// share the allocator once per row.
 pub fn measured(scenario: &Scenario, active: bool) -> Result<Measures, String> {
-    let results = run_scenario(scenario, active).map_err(|f| f.to_string())?;
-    Measures::of(&results)
+    // the messages are those of a run kept in memory (`cosim::Failure`), as sweep.csv has
+    // always written them
+    let (mut master, setup) = crate::system::assemble(scenario, active)
+        .map_err(|e| format!("stopped at t = 0 s: {e}"))?;
+    let mut measures = crate::measures::RunningMeasures::new(&[]);
+    master
+        .stream(&setup, &mut measures)
+        .map_err(|e| e.to_string())?;
+    measures.measures()
 }
 
 /// The base scenario of a sweep as `suspension sweep` runs it, checked before the first run:
