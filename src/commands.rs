@@ -1,6 +1,8 @@
 //! The commands of the `suspension` CLI, each a function of its arguments: main.rs only parses
-//! them. Every error is one line for the user; nothing here prints before its input is checked.
+//! them. Every error is one line for the user, and an [`Error`] of the variant whose fault it
+//! is; nothing here prints before its input is checked.
 
+use crate::error::Error;
 use crate::measures::Measures;
 use crate::report::{plot, write_text, Report};
 use crate::scenario::{self, Algorithm};
@@ -24,7 +26,7 @@ macro_rules! sayln {
     }};
 }
 
-pub fn presets(out: &Path) -> Result<(), String> {
+pub fn presets(out: &Path) -> Result<(), Error> {
     use crate::studies;
     let rows = studies::compare_presets()?;
     let table = format!(
@@ -38,15 +40,17 @@ pub fn presets(out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-pub fn limit_cycle(height: f64, duration: f64, out: &Path) -> Result<(), String> {
+pub fn limit_cycle(height: f64, duration: f64, out: &Path) -> Result<(), Error> {
     use crate::studies;
     if !(height.is_finite() && height != 0.0) {
-        return Err(format!(
+        return Err(Error::Scenario(format!(
             "--height {height}: expected a finite, non-zero step [m]"
-        ));
+        )));
     }
     if !(duration >= 1.0 && duration.is_finite()) {
-        return Err(format!("--duration {duration}: expected at least 1 s"));
+        return Err(Error::Scenario(format!(
+            "--duration {duration}: expected at least 1 s"
+        )));
     }
     let runs = studies::limit_cycle(height, duration)?;
     let table = format!(
@@ -60,7 +64,7 @@ pub fn limit_cycle(height: f64, duration: f64, out: &Path) -> Result<(), String>
     Ok(())
 }
 
-pub fn list() -> Result<(), String> {
+pub fn list() -> Result<(), Error> {
     for name in scenario::list() {
         match scenario::load_named(name) {
             Ok(s) => sayln!("{:<24} {}", s.name, s.description),
@@ -94,14 +98,14 @@ pub struct RunArgs {
 fn component_description(
     scenario: &scenario::Scenario,
     component: &str,
-) -> Result<fmi2_description::ModelDescription, String> {
+) -> Result<fmi2_description::ModelDescription, Error> {
     use crate::system::{CONTROLLER, PLANT};
     let path = if let Some(ssp) = &scenario.fmus.system {
-        let system = ssp::LoadedSystem::load(ssp)?;
+        let system = ssp::LoadedSystem::load(ssp).map_err(Error::Fmu)?;
         return system
             .fmu(component)
             .map(|f| f.description.clone())
-            .ok_or_else(|| format!("the system has no component '{component}'"));
+            .ok_or_else(|| Error::Scenario(format!("the system has no component '{component}'")));
     } else if component == PLANT {
         match &scenario.fmus.plant {
             Some(p) => p.clone(),
@@ -113,30 +117,31 @@ fn component_description(
             None => crate::system::default_fmus()?.1,
         }
     } else {
-        return Err(format!(
+        return Err(Error::Scenario(format!(
             "no component '{component}' (a scenario run has {PLANT} and {CONTROLLER})"
-        ));
+        )));
     };
-    fmi2_import::Fmu::load(&path)
-        .map(|f| f.description)
-        .map_err(|e| e.to_string())
+    Ok(fmi2_import::Fmu::load(&path)?.description)
 }
 
 /// `--set component:name=value` into the scenario's parameters, parsed by the declared type
 /// (the errors are the CLI's: `--set <assignment>: ...`).
-pub fn apply_set(scenario: &mut scenario::Scenario, assignment: &str) -> Result<(), String> {
+pub fn apply_set(scenario: &mut scenario::Scenario, assignment: &str) -> Result<(), Error> {
     use crate::system::{CONTROLLER, PLANT};
     use scenario::ParameterValue;
     let context = format!("--set {assignment}");
     let (qualified, text) = assignment
         .split_once('=')
-        .ok_or_else(|| format!("{context}: expected component:name=value"))?;
+        .ok_or_else(|| Error::Scenario(format!("{context}: expected component:name=value")))?;
     let (component, name) = qualified.split_once(':').ok_or_else(|| {
-        format!("{context}: expected component:name=value ({PLANT}:... or {CONTROLLER}:...)")
+        Error::Scenario(format!(
+            "{context}: expected component:name=value ({PLANT}:... or {CONTROLLER}:...)"
+        ))
     })?;
-    let md = component_description(scenario, component).map_err(|e| format!("{context}: {e}"))?;
-    let value =
-        fmi2_import::wiring::parse_value(&md, name, text).map_err(|e| format!("{context}: {e}"))?;
+    // the component's FMU not loading is the FMU's fault, a name it lacks the argument's
+    let md = component_description(scenario, component).map_err(|e| e.context(&context))?;
+    let value = fmi2_import::wiring::parse_value(&md, name, text)
+        .map_err(|e| Error::Scenario(format!("{context}: {e}")))?;
     let value = match value {
         cosim::Value::Real(x) => ParameterValue::Real(x),
         cosim::Value::Integer(i) => ParameterValue::Integer(i.into()),
@@ -147,16 +152,16 @@ pub fn apply_set(scenario: &mut scenario::Scenario, assignment: &str) -> Result<
         c if c == PLANT => &mut scenario.parameters.plant,
         c if c == CONTROLLER => &mut scenario.parameters.controller,
         other => {
-            return Err(format!(
+            return Err(Error::Scenario(format!(
                 "{context}: '{other}': only {PLANT} and {CONTROLLER} parameters are set from a scenario"
-            ))
+            )))
         }
     };
     parameters.insert(name.to_string(), value);
     Ok(())
 }
 
-pub fn run(args: &RunArgs) -> Result<(), String> {
+pub fn run(args: &RunArgs) -> Result<(), Error> {
     let name = args.scenario.as_str();
     let is_system = Path::new(name).extension().is_some_and(|e| e == "ssp");
     let path = PathBuf::from(name);
@@ -191,23 +196,24 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
     if let Some(file) = &args.input_file {
         scenario.input_file = Some(file.to_path_buf());
     }
-    scenario.validate().map_err(|e| format!("{name}: {e}"))?;
+    scenario.validate().map_err(|e| e.context(name))?;
     for assignment in &args.set {
         apply_set(&mut scenario, assignment)?;
     }
-    scenario.validate().map_err(|e| format!("{name}: {e}"))?;
+    scenario.validate().map_err(|e| e.context(name))?;
     if scenario.fmus.system.is_none() {
         if let Some(file) = &scenario.input_file {
-            return Err(format!(
+            return Err(Error::Scenario(format!(
                 "{}: an input file drives the inputs of an SSP system; this run is not one",
                 file.display()
-            ));
+            )));
         }
     }
     // A system without our plant is any FMI system: it runs, and is recorded, but has no
     // passive baseline, suspension measures or suspension figure.
     let suspension = match &scenario.fmus.system {
-        Some(ssp) => ssp::LoadedSystem::load(ssp)?
+        Some(ssp) => ssp::LoadedSystem::load(ssp)
+            .map_err(Error::Fmu)?
             .fmu(crate::package::PLANT)
             .is_some(),
         None => true,
@@ -218,19 +224,20 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
     // every run assembled (FMUs loaded, parameters set, connections and recording resolved)
     // before anything is written
     crate::system::check_runs(&scenario).map_err(|e| {
+        let e = Error::from(e);
         // an SSP run's errors name their file (the .ssp or the input file) already
         if is_system {
-            e.to_string()
+            e
         } else {
-            format!("{}: {e}", path.display())
+            e.context(path.display())
         }
     })?;
     let out = args.out.as_path();
     if out.is_file() {
-        return Err(format!(
+        return Err(Error::Output(format!(
             "--out {}: is a file; expected a folder",
             out.display()
-        ));
+        )));
     }
     if !suspension {
         sayln!(
@@ -251,10 +258,10 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
                 && every >= 1.0
                 && (every * scenario.step - interval).abs() <= 1e-9 * interval)
             {
-                return Err(format!(
+                return Err(Error::Scenario(format!(
                     "--output-interval {interval}: expected a whole multiple of the step ({} s)",
                     scenario.step
-                ));
+                )));
             }
             every as u64
         }
@@ -262,14 +269,15 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
     // the figure needs no more than ~20 000 points a series
     let keep_every = (steps / 20_000.0).ceil().max(1.0) as u64;
 
-    let mut failures = Vec::new();
+    let mut failures: Vec<Error> = Vec::new();
     // Each run streamed: its rows to <label>.csv as they are made, the measures taken from
     // every row, a thinned copy kept for the figure; memory stays flat in the run's length.
     let mut streamed = |label: &str, active: bool| -> Option<(Results, Option<Measures>)> {
         let (mut master, setup) = match crate::system::assemble(&scenario, active) {
             Ok(assembled) => assembled,
             Err(e) => {
-                failures.push(format!("{}: {label} run: {e}", path.display()));
+                failures
+                    .push(Error::from(e).context(format_args!("{}: {label} run", path.display())));
                 return None;
             }
         };
@@ -324,7 +332,10 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
                 results.termination = Some(Box::new(end));
             }
             Ok(_) => {}
-            Err(stopped) => failures.push(format!("{}: {label} run {stopped}", path.display())),
+            Err(stopped) => failures.push(Error::Simulation(format!(
+                "{}: {label} run {stopped}",
+                path.display()
+            ))),
         }
         if finished.rows == 0 {
             return None;
@@ -340,7 +351,7 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
         let measures = match finished.measures {
             Some(Ok(m)) if results.rows.len() > 1 => Some(m),
             Some(Err(e)) => {
-                failures.push(format!("{}: {label} run: {e}", path.display()));
+                failures.push(e.context(format_args!("{}: {label} run", path.display())));
                 None
             }
             _ => None,
@@ -368,7 +379,7 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
     if let Some(outputs) = active.as_ref().and_then(system_outputs) {
         say!("{outputs}");
     }
-    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&report).map_err(|e| Error::Output(e.to_string()))?;
     write_text(&dir.join("measures.json"), &json)?;
     if with_plot && suspension && (active.is_some() || passive.is_some()) {
         let figure = dir.join("figure.png");
@@ -381,10 +392,13 @@ pub fn run(args: &RunArgs) -> Result<(), String> {
         sayln!("  figure:  {}", figure.display());
     }
     sayln!("  results: {}", dir.display());
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(failures.join("\n"))
+    match failures.first() {
+        None => Ok(()),
+        // one error of the first failure's kind, every failure a line of it
+        Some(first) => {
+            let lines: Vec<&str> = failures.iter().map(Error::message).collect();
+            Err(first.clone().map(|_| lines.join("\n")))
+        }
     }
 }
 
@@ -423,7 +437,7 @@ pub fn sweep(
     jobs: usize,
     measure_speedup: bool,
     out: &Path,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     use crate::sweep;
     let base = sweep::prepare(scenario::load_named(name)?, &grid, duration)?;
     sweep::check_thetas(&base, &grid)?;
@@ -433,7 +447,7 @@ pub fn sweep(
         indicatif::ProgressStyle::with_template(
             "{msg} [{bar:40}] {pos}/{len} runs, {elapsed_precise} elapsed, eta {eta}",
         )
-        .map_err(|e| e.to_string())?
+        .map_err(|e| Error::Output(e.to_string()))?
         .progress_chars("=> "),
     );
     bar.set_message(format!("sweep of {}", base.name));
@@ -491,15 +505,15 @@ pub fn sweep(
     }
     sayln!("  written: {}", file.display());
     if failed > 0 {
-        return Err(format!(
+        return Err(Error::Simulation(format!(
             "{failed} of {} points failed; sweep.csv has their errors",
             outcome.rows.len()
-        ));
+        )));
     }
     Ok(())
 }
 
-pub fn paper_report(out: &Path) -> Result<(), String> {
+pub fn paper_report(out: &Path) -> Result<(), Error> {
     use crate::report::{
         plot_series, Series, ACTIVE_COLOUR, PASSIVE_COLOUR, SECOND_COLOUR, THIRD_COLOUR,
     };
@@ -507,7 +521,7 @@ pub fn paper_report(out: &Path) -> Result<(), String> {
     let base = scenario::load_named("paper-bump")?;
     let failed = |label: &str| {
         let label = label.to_string();
-        move |f: cosim::Failure| format!("{label} run {f}")
+        move |f: cosim::Failure| Error::Simulation(format!("{label} run {f}"))
     };
     let passive_run = run_scenario(&base, false).map_err(failed("passive"))?;
     let paper_run =
@@ -604,7 +618,7 @@ pub fn paper_report(out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-pub fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
+pub fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), Error> {
     let base = scenario::load_named(name)?;
     let mut steps = steps.to_vec();
     steps.sort_by(|a, b| b.total_cmp(a));
@@ -615,12 +629,12 @@ pub fn step_study(name: &str, steps: &[f64], out: &Path) -> Result<(), String> {
         scenario.validate()?;
         let started = std::time::Instant::now();
         let results = run_scenario(&scenario, scenario.active)
-            .map_err(|f| format!("{name}: step {step} s: {f}"))?;
+            .map_err(|f| Error::Simulation(format!("{name}: step {step} s: {f}")))?;
         let seconds = started.elapsed().as_secs_f64();
         rows.push((step, Measures::of(&results)?, seconds));
     }
     let Some((_, finest, _)) = rows.last().cloned() else {
-        return Err("no steps given".into());
+        return Err(Error::Scenario("no steps given".into()));
     };
     type Measure = fn(&Measures) -> f64;
     let keys: [(&str, Measure); 5] = [
@@ -695,23 +709,29 @@ fn experiment(md: &fmi2_description::ModelDescription) -> Defaults {
 /// the chosen ones) probed.
 fn assemble_fmu(
     args: &SimulateArgs,
-) -> Result<(Master<'static, fmi2_import::Slave>, Vec<String>, Defaults), String> {
+) -> Result<(Master<'static, fmi2_import::Slave>, Vec<String>, Defaults), Error> {
     use fmi2_description::{Causality, ValueKind};
     use fmi2_import::Fmu;
-    let fmu = Fmu::load(&args.path).map_err(|e| e.to_string())?;
+    let fmu = Fmu::load(&args.path)?;
     // every category but the per-call trace; --fmi-logging adds that
-    let mut slave = fmi2_import::wiring::instantiate_for_run(&fmu, fmu.model_name())?;
+    let mut slave =
+        fmi2_import::wiring::instantiate_for_run(&fmu, fmu.model_name()).map_err(Error::Fmu)?;
     if args.fmi_logging {
         slave
             .set_debug_logging(true, &[])
-            .map_err(|e| format!("--fmi-logging: {e}"))?;
+            .map_err(|e| Error::Fmu(format!("--fmi-logging: {e}")))?;
     }
     for (name, text) in &args.start_values {
+        // a value the FMU refuses is the argument's fault, as a scenario's parameter is
+        let refused = |e: &dyn std::fmt::Display| {
+            Error::Scenario(format!("--start-values {name} {text}: {e}"))
+        };
         let value = fmi2_import::wiring::parse_value(&fmu.description, name, text)
-            .map_err(|e| format!("--start-values {name} {text}: {e}"))?;
-        let (vr, _) = fmu.variable(name).map_err(|e| e.to_string())?;
-        fmi2_import::wiring::set_value(&mut slave, vr, &value)
-            .map_err(|e| format!("--start-values {name} {text}: {e}"))?;
+            .map_err(|e| refused(&e))?;
+        let (vr, _) = fmu
+            .variable(name)
+            .map_err(|e| Error::Scenario(e.to_string()))?;
+        fmi2_import::wiring::set_value(&mut slave, vr, &value).map_err(|e| refused(&e))?;
     }
     let mut externals = Vec::new();
     if let Some(input) = &args.input_file {
@@ -722,7 +742,7 @@ fn assemble_fmu(
                 .variable_by_name(name)
                 .filter(|v| v.causality == Causality::Input && v.kind() == Some(ValueKind::Real))
                 .ok_or_else(|| {
-                    format!(
+                    Error::Scenario(format!(
                         "{}: column '{name}' is not a Real input of {} (its Real inputs: {:?})",
                         input.display(),
                         fmu.model_name(),
@@ -733,7 +753,7 @@ fn assemble_fmu(
                                 && v.kind() == Some(ValueKind::Real))
                             .map(|v| v.name.as_str())
                             .collect::<Vec<_>>()
-                    )
+                    ))
                 })?;
             externals.push(External {
                 to: (0, v.value_reference),
@@ -776,22 +796,24 @@ fn assemble_fmu(
 /// system inputs from the input file.
 fn assemble_system(
     args: &SimulateArgs,
-) -> Result<(Master<'static, fmi2_import::Slave>, Vec<String>, Defaults), String> {
+) -> Result<(Master<'static, fmi2_import::Slave>, Vec<String>, Defaults), Error> {
     use std::collections::BTreeMap;
-    let system = ssp::LoadedSystem::load(&args.path)?;
+    let system = ssp::LoadedSystem::load(&args.path).map_err(Error::Fmu)?;
     let mut parameters: BTreeMap<String, BTreeMap<String, scenario::ParameterValue>> =
         BTreeMap::new();
     for (qualified, text) in &args.start_values {
         let context = format!("--start-values {qualified} {text}");
         let (component, name) = qualified
             .split_once(':')
-            .ok_or_else(|| format!("{context}: expected component:variable"))?;
+            .ok_or_else(|| Error::Scenario(format!("{context}: expected component:variable")))?;
         let fmu = system.fmu(component).ok_or_else(|| {
             let names: Vec<&str> = system.components.iter().map(|(n, _)| n.as_str()).collect();
-            format!("{context}: the system has no component '{component}' (it has {names:?})")
+            Error::Scenario(format!(
+                "{context}: the system has no component '{component}' (it has {names:?})"
+            ))
         })?;
         let value = fmi2_import::wiring::parse_value(&fmu.description, name, text)
-            .map_err(|e| format!("{context}: {e}"))?;
+            .map_err(|e| Error::Scenario(format!("{context}: {e}")))?;
         let value = match value {
             cosim::Value::Real(x) => scenario::ParameterValue::Real(x),
             cosim::Value::Integer(i) => scenario::ParameterValue::Integer(i.into()),
@@ -809,10 +831,10 @@ fn assemble_system(
         let declared = system.description.system.input_connectors();
         for (i, (name, _)) in table.columns.iter().enumerate() {
             if !declared.contains(&name.as_str()) {
-                return Err(format!(
+                return Err(Error::Scenario(format!(
                     "{}: column '{name}' is not a system input (the system has {declared:?})",
                     file.display()
-                ));
+                )));
             }
             if let Some(f) = table.signal(i) {
                 inputs.push(ssp::SystemInput {
@@ -843,84 +865,90 @@ fn assemble_system(
         leave_undriven_inputs: true,
         setup: Setup::new(0.0, 1.0, 1e-3, args.algorithm),
     };
-    let master = system.assemble(&run).map_err(|e| e.to_string())?;
+    let master = system.assemble(&run)?;
     Ok((master, names, defaults))
 }
 
 /// `simulate`: one FMU or an SSP system from start to stop, rows streamed to the output file
 /// at the output interval. Every argument is checked before the file is created.
-pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
+pub fn simulate(args: &SimulateArgs) -> Result<(), Error> {
     let is_system = args.path.extension().is_some_and(|e| e == "ssp");
     if !is_system && (!args.order.is_empty() || args.algorithm != Algorithm::default()) {
-        return Err(
+        return Err(Error::Scenario(
             "--algorithm and --order: a single FMU has nothing to order; they apply to an .ssp"
                 .into(),
-        );
+        ));
     }
     if !args.order.is_empty() && args.algorithm != Algorithm::GaussSeidel {
-        return Err(format!(
+        return Err(Error::Scenario(format!(
             "--order: only --algorithm gauss-seidel steps components in an order (got {})",
             args.algorithm
-        ));
+        )));
     }
     if args.output_file.is_dir() {
-        return Err(format!(
+        return Err(Error::Output(format!(
             "--output-file {}: is a folder; expected a file name",
             args.output_file.display()
-        ));
+        )));
     }
     let (mut master, names, defaults) = if is_system {
         assemble_system(args)?
     } else {
         assemble_fmu(args)?
     };
+    // the times, the order and the outputs the command line asks for
+    let argument = Error::Scenario;
     let start = args.start_time.or(defaults.0).unwrap_or(0.0);
     let stop = args.stop_time.or(defaults.1).unwrap_or(1.0);
     let step = args.step_size.or(defaults.2).unwrap_or(1e-3);
     for (flag, value) in [("--start-time", start), ("--stop-time", stop)] {
         if !value.is_finite() {
-            return Err(format!("{flag} {value}: expected a finite time [s]"));
+            return Err(argument(format!(
+                "{flag} {value}: expected a finite time [s]"
+            )));
         }
     }
     if stop <= start {
-        return Err(format!(
+        return Err(argument(format!(
             "--stop-time {stop}: expected a time after the start ({start} s)"
-        ));
+        )));
     }
     if !(step > 0.0 && step.is_finite()) {
-        return Err(format!(
+        return Err(argument(format!(
             "--step-size {step}: expected a positive number of seconds"
-        ));
+        )));
     }
     if (stop - start) / step > 1e9 {
-        return Err(format!(
+        return Err(argument(format!(
             "--step-size {step}: {:.3e} communication steps; expected at most 1e9",
             (stop - start) / step
-        ));
+        )));
     }
     let interval = args.output_interval.unwrap_or(step);
     let every = (interval / step).round();
     if !(interval.is_finite() && every >= 1.0 && (every * step - interval).abs() <= 1e-9 * interval)
     {
-        return Err(format!(
+        return Err(argument(format!(
             "--output-interval {interval}: expected a whole multiple of the step ({step} s)"
-        ));
+        )));
     }
     let mut order = Vec::new();
     for name in &args.order {
         let i = names.iter().position(|n| n == name).ok_or_else(|| {
-            format!("--order {name}: the system has no component '{name}' (it has {names:?})")
+            argument(format!(
+                "--order {name}: the system has no component '{name}' (it has {names:?})"
+            ))
         })?;
         if order.contains(&i) {
-            return Err(format!("--order {name}: named twice"));
+            return Err(argument(format!("--order {name}: named twice")));
         }
         order.push(i);
     }
     if !order.is_empty() && order.len() != names.len() {
-        return Err(format!(
+        return Err(argument(format!(
             "--order {}: name every component once (the system has {names:?})",
             args.order.join(",")
-        ));
+        )));
     }
     if !args.output_variables.is_empty() {
         let available: Vec<String> = master.probes.iter().map(|p| p.name.clone()).collect();
@@ -931,7 +959,9 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
                 .iter()
                 .find(|p| &p.name == name)
                 .ok_or_else(|| {
-                    format!("--output-variables {name}: not an output (the outputs: {available:?})")
+                    argument(format!(
+                        "--output-variables {name}: not an output (the outputs: {available:?})"
+                    ))
                 })?;
             chosen.push(probe.clone());
         }
@@ -974,7 +1004,105 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
                 .find(|l| l.status >= cosim::Severity::Warning)
                 .map(|l| format!(" (last message: {})", l.message))
                 .unwrap_or_default();
-            Err(format!("{stopped}{last}"))
+            Err(Error::Simulation(format!("{stopped}{last}")))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Whose fault each error is: the variant of [`Error`] that a bad scenario, a missing FMU
+    //! and an output folder that is a file come out as.
+    use super::*;
+    use crate::scenario::Scenario;
+    use crate::system::AssembleError;
+
+    fn scenario_file(dir: &std::path::Path, name: &str, text: &str) -> String {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).expect("write the scenario");
+        path.display().to_string()
+    }
+
+    const CURB: &str = "duration = 0.1\n[road]\nkind = \"curb\"\nheight = 0.01\nstart = 0.05\n";
+
+    #[test]
+    fn a_bad_scenario_file_is_the_scenarios_fault() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let path = scenario_file(dir.path(), "bad", &CURB.replace("0.1", "-1"));
+        let error = Scenario::load(std::path::Path::new(&path)).expect_err("loaded");
+        assert!(matches!(error, Error::Scenario(_)), "{error:?}");
+        assert_eq!(
+            error.to_string(),
+            format!("{path}: duration = -1: expected a positive number of seconds")
+        );
+        let args = RunArgs {
+            scenario: path,
+            out: dir.path().join("out"),
+            ..RunArgs::default()
+        };
+        assert!(matches!(run(&args), Err(Error::Scenario(_))));
+        let unknown = RunArgs {
+            scenario: "no-such-scenario".into(),
+            ..args
+        };
+        assert!(matches!(run(&unknown), Err(Error::Scenario(_))));
+    }
+
+    #[test]
+    fn a_missing_fmu_is_the_fmus_fault() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let text = format!(
+            "{CURB}[fmus]\nplant = \"missing/plant.fmu\"\ncontroller = \"missing/controller.fmu\"\n"
+        );
+        let path = scenario_file(dir.path(), "missing-fmu", &text);
+        let args = RunArgs {
+            scenario: path.clone(),
+            out: dir.path().join("out"),
+            ..RunArgs::default()
+        };
+        match run(&args) {
+            Err(Error::Fmu(m)) => {
+                assert!(m.starts_with(&format!("{path}: ")), "{m}");
+                assert!(m.contains("plant.fmu"), "{m}");
+            }
+            other => panic!("not an FMU's fault: {other:?}"),
+        }
+        assert!(!dir.path().join("out").exists(), "written before the error");
+    }
+
+    #[test]
+    fn an_output_folder_that_is_a_file_is_the_outputs_fault() {
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        let file = dir.path().join("a-file");
+        std::fs::write(&file, "").expect("write the file");
+        let args = RunArgs {
+            scenario: scenario_file(dir.path(), "curb", CURB),
+            out: file.clone(),
+            ..RunArgs::default()
+        };
+        assert_eq!(
+            run(&args),
+            Err(Error::Output(format!(
+                "--out {}: is a file; expected a folder",
+                file.display()
+            )))
+        );
+        // a CSV under it
+        let csv = crate::recording::CsvFile::create(&file.join("run.csv")).map(|_| ());
+        assert!(matches!(csv, Err(Error::Output(_))), "{csv:?}");
+        let text = crate::report::write_text(&file.join("measures.json"), "{}");
+        assert!(matches!(text, Err(Error::Output(_))), "{text:?}");
+    }
+
+    #[test]
+    fn an_assembly_error_keeps_whose_fault_it_is() {
+        assert_eq!(
+            Error::from(AssembleError::Scenario("record[0]".into())),
+            Error::Scenario("record[0]".into())
+        );
+        assert_eq!(
+            Error::from(AssembleError::Fmu("no plant".into())),
+            Error::Fmu("no plant".into())
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! Input signals from a CSV file: a `time` column and one column per signal, interpolated
 //! linearly between rows and held beyond the ends (as fmpy's Input does for continuous inputs).
 
+use crate::error::Error;
 use std::path::Path;
 
 /// A CSV of input signals, read and checked.
@@ -13,12 +14,17 @@ pub struct InputFile {
 
 impl InputFile {
     /// Reads `path`; every error names the file, and the line or column.
-    pub fn read(path: &Path) -> Result<InputFile, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        InputFile::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn read(path: &Path) -> Result<InputFile, Error> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Scenario(format!("{}: {e}", path.display())))?;
+        InputFile::parse(&text).map_err(|e| e.context(path.display()))
     }
 
-    pub fn parse(text: &str) -> Result<InputFile, String> {
+    pub fn parse(text: &str) -> Result<InputFile, Error> {
+        InputFile::parse_text(text).map_err(Error::Scenario)
+    }
+
+    fn parse_text(text: &str) -> Result<InputFile, String> {
         let mut lines = text.lines().filter(|l| !l.trim().is_empty());
         let header: Vec<String> = lines
             .next()
@@ -127,7 +133,8 @@ mod tests {
             ("time,u\n1,0\n0,0\n", "line 3: time goes backwards"),
         ] {
             let e = InputFile::parse(text).expect_err(text);
-            assert!(e.contains(expected), "{text:?}: {e}");
+            assert!(matches!(e, Error::Scenario(_)), "{text:?}: {e:?}");
+            assert!(e.to_string().contains(expected), "{text:?}: {e}");
         }
     }
 }

@@ -3,6 +3,7 @@
 //! FMUs.
 
 pub mod commands;
+pub mod error;
 pub mod input_file;
 pub mod measures;
 pub mod package;
@@ -13,3 +14,5 @@ pub mod scenario;
 pub mod studies;
 pub mod sweep;
 pub mod system;
+
+pub use error::{Error, Result};

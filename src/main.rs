@@ -5,6 +5,7 @@ use active_suspension::commands::{
 };
 use active_suspension::commands::{RunArgs, SimulateArgs};
 use active_suspension::scenario::Algorithm;
+use active_suspension::Error;
 use clap::{CommandFactory, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -218,20 +219,20 @@ enum Command {
     },
 }
 
-fn parse_algorithm(name: &str) -> Result<Algorithm, String> {
+fn parse_algorithm(name: &str) -> Result<Algorithm, Error> {
     Algorithm::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
-        format!("expected one of {}", names.join(", "))
+        Error::Scenario(format!("expected one of {}", names.join(", ")))
     })
 }
 
 /// `--start-values a 1 b 2` and `--set a=1` as (name, value) pairs, in the order given.
-fn start_value_pairs(pairs: &[String], set: &[String]) -> Result<Vec<(String, String)>, String> {
+fn start_value_pairs(pairs: &[String], set: &[String]) -> Result<Vec<(String, String)>, Error> {
     if !pairs.len().is_multiple_of(2) {
-        return Err(format!(
+        return Err(Error::Scenario(format!(
             "--start-values {}: expected pairs NAME VALUE",
             pairs.join(" ")
-        ));
+        )));
     }
     let mut out: Vec<(String, String)> = pairs
         .chunks(2)
@@ -240,7 +241,7 @@ fn start_value_pairs(pairs: &[String], set: &[String]) -> Result<Vec<(String, St
     for assignment in set {
         let (name, value) = assignment
             .split_once('=')
-            .ok_or_else(|| format!("--set {assignment}: expected NAME=VALUE"))?;
+            .ok_or_else(|| Error::Scenario(format!("--set {assignment}: expected NAME=VALUE")))?;
         out.push((name.to_string(), value.to_string()));
     }
     Ok(out)

@@ -1,5 +1,6 @@
 //! The performance measures of docs/model.md, from a run's recorded columns.
 
+use crate::error::Error;
 use cosim::{Results, Value};
 use fmu_measures::measures::{Running, Sample};
 use serde::{Deserialize, Serialize};
@@ -119,9 +120,9 @@ impl RunningMeasures {
         self.final_estimate = estimate;
     }
 
-    pub fn measures(&self) -> Result<Measures, String> {
+    pub fn measures(&self) -> Result<Measures, Error> {
         if let Some(missing) = &self.missing {
-            return Err(missing.clone());
+            return Err(Error::Simulation(missing.clone()));
         }
         let m = &self.running.accumulated;
         Ok(Measures {
@@ -145,7 +146,7 @@ impl RunningMeasures {
 impl Measures {
     /// From a run's recorded rows, by the running measures of the SuspensionMeasures FMU
     /// (fmu_measures::measures::Running): one implementation for the FMU and the reports.
-    pub fn of(results: &Results) -> Result<Measures, String> {
+    pub fn of(results: &Results) -> Result<Measures, Error> {
         let mut running = RunningMeasures::new(&results.columns);
         for row in &results.rows {
             running.push(row);

@@ -3,6 +3,7 @@
 //! with a documentation page, and writes the SSP beside them. Nothing here needs the source
 //! tree or cargo.
 
+use crate::error::Error;
 use std::path::{Path, PathBuf};
 
 /// One FMU carried by this binary.
@@ -35,9 +36,10 @@ pub fn fmu_file(dir: &Path, model_identifier: &str) -> PathBuf {
     dir.join(format!("{model_identifier}.fmu"))
 }
 
-/// Writes the three FMUs and the SSP of the coupled system into `dir`.
-pub fn write_fmus(dir: &Path) -> Result<Vec<PathBuf>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+/// Writes the three FMUs and the SSP of the coupled system into `dir`; what cannot be written
+/// is an [`Error::Output`].
+pub fn write_fmus(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::Output(format!("{}: {e}", dir.display())))?;
     let mut written = FMUS
         .iter()
         .map(|fmu| package_one(fmu, dir))
@@ -69,13 +71,13 @@ pub fn ssp_file(dir: &Path) -> PathBuf {
 }
 
 /// The system beside the default FMUs ([`default_fmu_dir`]).
-pub fn ssp_path() -> Result<PathBuf, String> {
+pub fn ssp_path() -> Result<PathBuf, Error> {
     Ok(ssp_file(&default_fmu_dir()?))
 }
 
 /// Writes our system into `dir` from the FMUs there: plant, controller and measures connected
 /// by matching names, the road elevation the system input, the measures its outputs.
-pub fn write_system(dir: &Path) -> Result<PathBuf, String> {
+pub fn write_system(dir: &Path) -> Result<PathBuf, Error> {
     let members: Vec<(String, PathBuf)> = MEMBERS
         .iter()
         .map(|(name, id)| (name.to_string(), fmu_file(dir, id)))
@@ -90,7 +92,8 @@ pub fn write_system(dir: &Path) -> Result<PathBuf, String> {
             exposed: Some(MEASURES),
             stop_time: 10.0,
         },
-    )?;
+    )
+    .map_err(Error::Output)?;
     Ok(out)
 }
 
@@ -111,7 +114,7 @@ fn fingerprint() -> u64 {
 /// Where a run finds our FMUs when its scenario names none: `$SUSPENSION_FMU_DIR` when set,
 /// else a folder of the user's cache (`$XDG_CACHE_HOME` or `~/.cache`, else the temporary
 /// folder) named after this build, written once.
-pub fn default_fmu_dir() -> Result<PathBuf, String> {
+pub fn default_fmu_dir() -> Result<PathBuf, Error> {
     if let Some(dir) = std::env::var_os("SUSPENSION_FMU_DIR") {
         let dir = PathBuf::from(dir);
         if FMUS
@@ -137,33 +140,38 @@ pub fn default_fmu_dir() -> Result<PathBuf, String> {
     // Written beside and renamed into place, so that processes starting together (parallel
     // tests, sweeps) never see half an FMU.
     let parent = dir.parent().unwrap_or(&cache).to_path_buf();
-    std::fs::create_dir_all(&parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    let unwritable =
+        |dir: &Path, e: std::io::Error| Error::Output(format!("{}: {e}", dir.display()));
+    std::fs::create_dir_all(&parent).map_err(|e| unwritable(&parent, e))?;
     let staging = tempfile::Builder::new()
         .prefix(".writing-")
         .tempdir_in(&parent)
-        .map_err(|e| format!("{}: {e}", parent.display()))?;
+        .map_err(|e| unwritable(&parent, e))?;
     write_fmus(staging.path())?;
     std::fs::write(staging.path().join(".complete"), b"")
-        .map_err(|e| format!("{}: {e}", staging.path().display()))?;
+        .map_err(|e| unwritable(staging.path(), e))?;
     let staged = staging.keep();
     if std::fs::rename(&staged, &dir).is_err() {
         // another process got there first; its copy is the same
         let _ = std::fs::remove_dir_all(&staged);
         if !dir.join(".complete").is_file() {
-            return Err(format!("{}: could not write the FMUs there", dir.display()));
+            return Err(Error::Output(format!(
+                "{}: could not write the FMUs there",
+                dir.display()
+            )));
         }
     }
     Ok(dir)
 }
 
 /// The path of one of our FMUs in [`default_fmu_dir`].
-pub fn fmu_path(model_identifier: &str) -> Result<PathBuf, String> {
+pub fn fmu_path(model_identifier: &str) -> Result<PathBuf, Error> {
     Ok(fmu_file(&default_fmu_dir()?, model_identifier))
 }
 
-fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, String> {
+fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, Error> {
     let description = fmi2_description::ModelDescription::parse(fmu.model_description)
-        .map_err(|e| format!("{}: {e}", fmu.model_identifier))?;
+        .map_err(|e| Error::Fmu(format!("{}: {e}", fmu.model_identifier)))?;
     let out = fmu_file(dir, fmu.model_identifier);
     ssp::write_zip(
         &out,
@@ -186,7 +194,8 @@ fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, String> {
                 documentation(&description).into_bytes(),
             ),
         ],
-    )?;
+    )
+    .map_err(Error::Output)?;
     Ok(out)
 }
 

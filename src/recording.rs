@@ -1,6 +1,7 @@
 //! Where a streamed run's rows go as the engine makes them: a CSV file written line by line, a
 //! progress bar on a terminal, the log. Memory stays flat in the length of the run.
 
+use crate::error::Error;
 use crate::measures::{Measures, RunningMeasures};
 use cosim::{LogEntry, Observer, ObserverError, Results, Severity, Value};
 use std::io::{BufWriter, IsTerminal, Write};
@@ -17,11 +18,13 @@ pub struct CsvFile {
 
 impl CsvFile {
     /// Creates the file (and its folder).
-    pub fn create(path: &Path) -> Result<CsvFile, String> {
+    pub fn create(path: &Path) -> Result<CsvFile, Error> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            std::fs::create_dir_all(dir)
+                .map_err(|e| Error::Output(format!("{}: {e}", dir.display())))?;
         }
-        let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let file = std::fs::File::create(path)
+            .map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         Ok(CsvFile {
             path: path.to_path_buf(),
             writer: BufWriter::with_capacity(1 << 16, file),
@@ -47,10 +50,10 @@ impl CsvFile {
     }
 
     /// Flushes the file; the number of rows written.
-    pub fn finish(mut self) -> Result<u64, String> {
+    pub fn finish(mut self) -> Result<u64, Error> {
         self.writer
             .flush()
-            .map_err(|e| format!("{}: {e}", self.path.display()))?;
+            .map_err(|e| Error::Output(format!("{}: {e}", self.path.display())))?;
         Ok(self.rows)
     }
 }
@@ -152,8 +155,9 @@ impl Recorder {
     }
 
     /// Writes every log message to this file as it comes.
-    pub fn log_to(mut self, path: &Path) -> Result<Recorder, String> {
-        let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn log_to(mut self, path: &Path) -> Result<Recorder, Error> {
+        let file = std::fs::File::create(path)
+            .map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         self.log_file = Some((path.to_path_buf(), BufWriter::new(file)));
         Ok(self)
     }
@@ -177,20 +181,20 @@ impl Recorder {
     }
 
     /// The file flushed and the bar cleared.
-    pub fn finish(mut self) -> Result<Finished, String> {
+    pub fn finish(mut self) -> Result<Finished, Error> {
         self.progress.finish();
         if let Some(row) = self.pending.take() {
             self.csv.rows += 1;
             self.csv
                 .write_cells(&row)
-                .map_err(|e| e.detail.to_string())?;
+                .map_err(|e| Error::Output(e.detail))?;
         }
         if let Some((path, mut file)) = self.log_file.take() {
             file.flush()
-                .map_err(|e| format!("{}: {e}", path.display()))?;
+                .map_err(|e| Error::Output(format!("{}: {e}", path.display())))?;
         }
         if let Some(e) = self.log_error.take() {
-            return Err(e);
+            return Err(Error::Output(e));
         }
         Ok(Finished {
             rows: self.csv.finish()?,
@@ -217,7 +221,7 @@ pub struct Finished {
     /// The latest log messages (at most [`KEPT_MESSAGES`]).
     pub log: Vec<LogEntry>,
     pub warnings: usize,
-    pub measures: Option<Result<Measures, String>>,
+    pub measures: Option<Result<Measures, Error>>,
     /// The thinned rows.
     pub kept: Option<Results>,
 }

@@ -1,6 +1,7 @@
 //! What a run leaves behind: CSV, the measures as a table and as JSON, and a figure in the
 //! spirit of the paper's Fig. 3.
 
+use crate::error::Error;
 use crate::measures::Measures;
 use cosim::Results;
 use plotters::prelude::*;
@@ -94,11 +95,12 @@ impl Report {
     }
 }
 
-pub fn write_text(path: &Path, text: &str) -> Result<(), String> {
+pub fn write_text(path: &Path, text: &str) -> Result<(), Error> {
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Error::Output(format!("{}: {e}", dir.display())))?;
     }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::write(path, text).map_err(|e| Error::Output(format!("{}: {e}", path.display())))
 }
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -161,7 +163,7 @@ pub fn plot(
     title: &str,
     active: Option<&Results>,
     passive: Option<&Results>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let mut series = Vec::new();
     if let Some(results) = passive {
         series.push(Series {
@@ -181,11 +183,11 @@ pub fn plot(
 }
 
 /// The six panels with any number of runs overlaid, in the order given.
-pub fn plot_series(path: &Path, title: &str, runs: &[Series]) -> Result<(), String> {
+pub fn plot_series(path: &Path, title: &str, runs: &[Series]) -> Result<(), Error> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| "cannot load the embedded font".to_string())?;
+        .map_err(|_| Error::Output("cannot load the embedded font".to_string()))?;
     let root = BitMapBackend::new(path, (1400, 1200)).into_drawing_area();
-    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let fail = |e: &dyn std::fmt::Display| Error::Output(format!("{}: {e}", path.display()));
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let root = root
         .titled(title, ("sans-serif", 26))
@@ -269,17 +271,20 @@ pub fn plot_work_precision(
     error_label: &str,
     cases: &[WorkPrecision],
     highlight: f64,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| "cannot load the embedded font".to_string())?;
-    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        .map_err(|_| Error::Output("cannot load the embedded font".to_string()))?;
+    let fail = |e: &dyn std::fmt::Display| Error::Output(format!("{}: {e}", path.display()));
     let all: Vec<(f64, f64)> = cases
         .iter()
         .flat_map(|c| c.points.iter().map(|p| (p.1, p.2)))
         .filter(|p| p.0 > 0.0 && p.1 > 0.0)
         .collect();
     if all.is_empty() {
-        return Err(format!("{}: nothing to plot", path.display()));
+        return Err(Error::Output(format!(
+            "{}: nothing to plot",
+            path.display()
+        )));
     }
     let range = |values: Vec<f64>| {
         let lo = values.iter().copied().fold(f64::INFINITY, f64::min);

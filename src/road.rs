@@ -102,8 +102,12 @@ pub enum Road {
 }
 
 impl RoadSpec {
-    /// Checks the values; the error names the key.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the values; the error (a [`crate::Error::Scenario`]) names the key.
+    pub fn validate(&self) -> Result<(), crate::Error> {
+        self.check().map_err(crate::Error::Scenario)
+    }
+
+    fn check(&self) -> Result<(), String> {
         let positive = |key: &str, v: f64| {
             if v > 0.0 && v.is_finite() {
                 Ok(())

@@ -1,6 +1,7 @@
 //! Scenario files (`scenarios/*.toml`): the road, the run, the parameters of each FMU and
 //! what to record.
 
+use crate::error::Error;
 use crate::road::RoadSpec;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -110,23 +111,25 @@ pub const DEFAULT_RECORD: &[&str] = &[
 ];
 
 impl Scenario {
-    /// Reads and checks a scenario file; every error names the file and the key.
-    pub fn load(path: &Path) -> Result<Scenario, String> {
+    /// Reads and checks a scenario file; every error (a [`Error::Scenario`]) names the file
+    /// and the key.
+    pub fn load(path: &Path) -> Result<Scenario, Error> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+            .map_err(|e| Error::Scenario(format!("{}: cannot read: {e}", path.display())))?;
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         // FMU paths in a scenario are relative to the scenario file, not to where it is run
         let base = path.parent().unwrap_or(Path::new("."));
-        Scenario::parse(&text, &name, base).map_err(|e| format!("{}: {e}", path.display()))
+        Scenario::parse(&text, &name, base).map_err(|e| e.context(path.display()))
     }
 
     /// A scenario from its TOML text; `name` when the text names none, FMU paths relative to
     /// `base`.
-    pub fn parse(text: &str, name: &str, base: &Path) -> Result<Scenario, String> {
-        let mut scenario: Scenario = toml::from_str(text).map_err(|e| e.to_string())?;
+    pub fn parse(text: &str, name: &str, base: &Path) -> Result<Scenario, Error> {
+        let mut scenario: Scenario =
+            toml::from_str(text).map_err(|e| Error::Scenario(e.to_string()))?;
         for fmu in [
             &mut scenario.fmus.plant,
             &mut scenario.fmus.controller,
@@ -147,7 +150,13 @@ impl Scenario {
         Ok(scenario)
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the values against their rules; the error (a [`Error::Scenario`]) names the key.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.check().map_err(Error::Scenario)?;
+        self.road.validate()
+    }
+
+    fn check(&self) -> Result<(), String> {
         if !(self.duration > 0.0 && self.duration.is_finite()) {
             return Err(format!(
                 "duration = {}: expected a positive number of seconds",
@@ -192,7 +201,7 @@ impl Scenario {
                 }
             }
         }
-        self.road.validate()
+        Ok(())
     }
 }
 
@@ -208,7 +217,7 @@ pub fn list() -> Vec<&'static str> {
 
 /// A scenario by path (a file), or by the name of a bundled one. Every error names the file
 /// or the name and the key.
-pub fn load_named(name_or_path: &str) -> Result<Scenario, String> {
+pub fn load_named(name_or_path: &str) -> Result<Scenario, Error> {
     let path = Path::new(name_or_path);
     if path.is_file() {
         return Scenario::load(path);
@@ -218,10 +227,10 @@ pub fn load_named(name_or_path: &str) -> Result<Scenario, String> {
         .find(|(name, _)| *name == name_or_path)
     {
         Some((name, text)) => Scenario::parse(text, name, Path::new("."))
-            .map_err(|e| format!("scenario '{name}': {e}")),
-        None => Err(format!(
+            .map_err(|e| e.context(format_args!("scenario '{name}'"))),
+        None => Err(Error::Scenario(format!(
             "no scenario '{name_or_path}': not a file, and not a bundled scenario ({})",
             list().join(", ")
-        )),
+        ))),
     }
 }

@@ -2,6 +2,7 @@
 //! over every bundled scenario, and the limit-cycle experiment (a 10 um road step on a flat
 //! road, which the `tuned` design grows into a force-limit cycle and `comfort` damps out).
 
+use crate::error::Error;
 use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{self, Algorithm, ParameterValue, Scenario};
@@ -34,14 +35,15 @@ pub fn with_tyre_lift_off(base: &Scenario, on: bool) -> Scenario {
     s
 }
 
-fn run(scenario: &Scenario, active: bool, label: &str) -> Result<Results, String> {
-    run_scenario(scenario, active).map_err(|f| format!("{}: {label} run {f}", scenario.name))
+fn run(scenario: &Scenario, active: bool, label: &str) -> Result<Results, Error> {
+    run_scenario(scenario, active)
+        .map_err(|f| Error::Simulation(format!("{}: {label} run {f}", scenario.name)))
 }
 
-fn column(results: &Results, name: &str) -> Result<Vec<f64>, String> {
+fn column(results: &Results, name: &str) -> Result<Vec<f64>, Error> {
     results
         .column(name)
-        .ok_or_else(|| format!("the run did not record {name}"))
+        .ok_or_else(|| Error::Simulation(format!("the run did not record {name}")))
 }
 
 fn minimum(values: &[f64]) -> f64 {
@@ -80,7 +82,7 @@ fn rms(values: &[f64]) -> f64 {
 
 /// Every bundled scenario that leaves the controller preset to the FMU's default, with
 /// passive, comfort and tuned runs (and the passive car once more on the linear tyre).
-pub fn compare_presets() -> Result<Vec<PresetComparison>, String> {
+pub fn compare_presets() -> Result<Vec<PresetComparison>, Error> {
     let mut rows = Vec::new();
     for name in scenario::list() {
         let base = scenario::load_named(name)?;
@@ -177,20 +179,25 @@ pub fn limit_cycle_scenario(height: f64, duration: f64) -> Scenario {
 
 /// pressure_command_ratio x nominal.supply_pressure: where the controller clips v_c, from
 /// the controller FMU's own start values.
-fn pressure_command_limit() -> Result<f64, String> {
+fn pressure_command_limit() -> Result<f64, Error> {
     let (_, controller) = crate::system::default_fmus()?;
-    let fmu = fmi2_import::Fmu::load(&controller).map_err(|e| e.to_string())?;
+    let fmu = fmi2_import::Fmu::load(&controller)?;
     let start = |name: &str| {
         fmu.description
             .variable_by_name(name)
             .and_then(|v| v.real.as_ref())
             .and_then(|r| r.start)
-            .ok_or_else(|| format!("{}: no start value for {name}", controller.display()))
+            .ok_or_else(|| {
+                Error::Fmu(format!(
+                    "{}: no start value for {name}",
+                    controller.display()
+                ))
+            })
     };
     Ok(start("pressure_command_ratio")? * start("nominal.supply_pressure")?)
 }
 
-pub fn limit_cycle(height: f64, duration: f64) -> Result<Vec<LimitCycleRun>, String> {
+pub fn limit_cycle(height: f64, duration: f64) -> Result<Vec<LimitCycleRun>, Error> {
     let base = limit_cycle_scenario(height, duration);
     base.validate()?;
     let mut runs = Vec::new();

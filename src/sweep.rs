@@ -1,6 +1,7 @@
 //! Sweeps: one scenario run over a grid (ISO 8608 class x speed x true hydraulic scale theta)
 //! on all cores, one row of measures per run.
 
+use crate::error::Error;
 use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{ParameterValue, Scenario};
@@ -15,7 +16,9 @@ pub struct Grid {
     pub thetas: Vec<f64>,
 }
 
-/// One grid point and what it gave.
+/// One grid point and what it gave. A run's error is kept as its message (data, not a fault
+/// of the sweep): it is a cell of sweep.csv, and the Python package's tasks carry it between
+/// processes as postcard bytes (`python/src/lib.rs`, `Measured`).
 #[derive(Debug, Clone)]
 pub struct Row {
     pub class: char,
@@ -60,8 +63,8 @@ fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
 }
 
 /// The measures of one run of a scenario, active or passive.
-pub fn measured(scenario: &Scenario, active: bool) -> Result<Measures, String> {
-    let results = run_scenario(scenario, active).map_err(|f| f.to_string())?;
+pub fn measured(scenario: &Scenario, active: bool) -> Result<Measures, Error> {
+    let results = run_scenario(scenario, active)?;
     Measures::of(&results)
 }
 
@@ -98,8 +101,9 @@ pub fn prepare(
             "--classes, --speeds and --thetas: each needs at least one value".into(),
         ));
     }
-    base.validate().map_err(ScenarioFault)?;
-    crate::system::default_fmus().map_err(AssembleError::Fmu)?;
+    base.validate().map_err(|e| ScenarioFault(e.to_string()))?;
+    // our FMUs not written: the runs lack their FMUs
+    crate::system::default_fmus().map_err(|e| AssembleError::Fmu(e.to_string()))?;
     Ok(base)
 }
 
@@ -140,7 +144,7 @@ pub fn points(grid: &Grid) -> Vec<(char, f64, f64)> {
 /// passive run per road.
 pub fn passive_run(base: &Scenario, class: char, speed: f64) -> PassiveRun {
     let t0 = Instant::now();
-    let m = measured(&with_road(base, class, speed), false);
+    let m = measured(&with_road(base, class, speed), false).map_err(|e| e.to_string());
     (class, speed, m, t0.elapsed().as_secs_f64())
 }
 
@@ -151,7 +155,7 @@ pub fn active_run(base: &Scenario, class: char, speed: f64, theta: f64) -> Activ
         .plant
         .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
     let t0 = Instant::now();
-    let m = measured(&s, true);
+    let m = measured(&s, true).map_err(|e| e.to_string());
     (class, speed, theta, m, t0.elapsed().as_secs_f64())
 }
 
@@ -189,11 +193,11 @@ pub fn run(
     grid: &Grid,
     threads: usize,
     progress: &(dyn Fn() + Sync),
-) -> Result<Outcome, String> {
+) -> Result<Outcome, Error> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| Error::Simulation(e.to_string()))?;
     let started = Instant::now();
     let (passive, active): (Vec<_>, Vec<_>) = pool.install(|| {
         let passive: Vec<PassiveRun> = roads(grid)

@@ -1,6 +1,7 @@
 //! The active suspension as the master runs it: the plant and the controller FMUs loaded,
 //! parameterised and connected from a scenario, the road on the plant's input.
 
+use crate::error::Error;
 use crate::package::fmu_path;
 use crate::road::Road;
 use crate::scenario::{Scenario, DEFAULT_RECORD};
@@ -18,8 +19,9 @@ use std::sync::Arc;
 pub use crate::package::{CONTROLLER, PLANT};
 pub const ROAD_INPUT: &str = "road.elevation";
 
-/// The plant and controller FMUs this binary carries ([`crate::package::default_fmu_dir`]).
-pub fn default_fmus() -> Result<(PathBuf, PathBuf), String> {
+/// The plant and controller FMUs this binary carries ([`crate::package::default_fmu_dir`]);
+/// their folder not written is an [`Error::Output`].
+pub fn default_fmus() -> Result<(PathBuf, PathBuf), Error> {
     Ok((
         fmu_path("QuarterCarPlant")?,
         fmu_path("FuzzySmcController")?,
@@ -43,11 +45,12 @@ pub fn road_connectors(system: &ssp::ssd::System) -> BTreeSet<&str> {
 /// A scenario as a run of a loaded system: its road on the road inputs (recorded as
 /// `road.elevation`, as a scenario run records it), the columns of its `input_file` on the
 /// system inputs of their names, its plant and controller parameters on the components of
-/// those names, its duration, step and algorithm.
+/// those names, its duration, step and algorithm. Every error is the scenario's
+/// ([`Error::Scenario`]: its input file, its order).
 pub fn system_run(
     system: &ssp::LoadedSystem,
     scenario: &Scenario,
-) -> Result<ssp::SystemRun, String> {
+) -> Result<ssp::SystemRun, Error> {
     let road = scenario.road.build();
     let signal: Arc<dyn Fn(f64) -> f64 + Send + Sync> = Arc::new(move |t| road.elevation(t));
     let road_inputs = road_connectors(&system.description.system);
@@ -64,16 +67,16 @@ pub fn system_run(
         let declared = system.description.system.input_connectors();
         for (name, values) in &table.columns {
             if road_inputs.contains(name.as_str()) {
-                return Err(format!(
+                return Err(Error::Scenario(format!(
                     "{}: column '{name}' is the system input the scenario's road drives",
                     file.display()
-                ));
+                )));
             }
             if !declared.contains(&name.as_str()) {
-                return Err(format!(
+                return Err(Error::Scenario(format!(
                     "{}: column '{name}' is not a system input (the system has {declared:?})",
                     file.display()
-                ));
+                )));
             }
             let column = crate::input_file::InputFile {
                 times: table.times.clone(),
@@ -113,16 +116,16 @@ pub fn system_run(
 }
 
 /// The engine's setup of a scenario's run over components of the given names.
-fn setup(scenario: &Scenario, components: &[&str]) -> Result<Setup, String> {
+fn setup(scenario: &Scenario, components: &[&str]) -> Result<Setup, Error> {
     let mut order = Vec::new();
     for name in &scenario.order {
         match components.iter().position(|c| c == name) {
             // a passive run has no controller to order
             None if name == CONTROLLER && !components.contains(&CONTROLLER) => {}
             None => {
-                return Err(format!(
+                return Err(Error::Scenario(format!(
                     "order: no component '{name}' (the run has {components:?})"
-                ))
+                )))
             }
             Some(i) => order.push(i),
         }
@@ -158,9 +161,13 @@ pub enum AssembleError {
     Fmu(String),
 }
 
-impl From<AssembleError> for String {
-    fn from(e: AssembleError) -> String {
-        e.to_string()
+/// The scenario's fault stays the scenario's, an FMU's the FMU's.
+impl From<AssembleError> for Error {
+    fn from(e: AssembleError) -> Error {
+        match e {
+            AssembleError::Scenario(m) => Error::Scenario(m),
+            AssembleError::Fmu(m) => Error::Fmu(m),
+        }
     }
 }
 
@@ -185,7 +192,8 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, Assemble
     if let Some(ssp) = &scenario.fmus.system {
         let system = ssp::LoadedSystem::load(ssp).map_err(FmuFault)?;
         if active {
-            let run = system_run(&system, scenario).map_err(ScenarioFault)?;
+            // system_run's errors are the scenario's
+            let run = system_run(&system, scenario).map_err(|e| ScenarioFault(e.to_string()))?;
             let master = system.assemble(&run).map_err(|e| match e {
                 ssp::AssembleError::Parameter(m) => ScenarioFault(m),
                 ssp::AssembleError::System(m) => FmuFault(m),
@@ -207,7 +215,8 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, Assemble
     let needs_defaults =
         scenario.fmus.plant.is_none() || (active && scenario.fmus.controller.is_none());
     let defaults = if needs_defaults {
-        Some(default_fmus().map_err(FmuFault)?)
+        // our FMUs not written: the run lacks its FMUs
+        Some(default_fmus().map_err(|e| FmuFault(e.to_string()))?)
     } else {
         None
     };
@@ -406,7 +415,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, Assemble
         });
     }
 
-    let setup = setup(scenario, &names).map_err(ScenarioFault)?;
+    let setup = setup(scenario, &names).map_err(|e| ScenarioFault(e.to_string()))?;
     let master = Master {
         components,
         connections,

@@ -869,7 +869,8 @@ fn bad_scenario_files_name_the_file_and_the_key() {
         std::fs::write(&path, &text).expect("write scenario");
         let message = match Scenario::load(&path) {
             Ok(s) => panic!("{name}: accepted: {s:?}"),
-            Err(e) => e,
+            Err(active_suspension::Error::Scenario(m)) => m,
+            Err(other) => panic!("{name}: not the scenario's fault: {other:?}"),
         };
         let mut parts = vec![path.display().to_string()];
         parts.extend(expected.iter().map(|s| s.to_string()));
@@ -884,7 +885,12 @@ fn bad_scenario_files_name_the_file_and_the_key() {
     println!("{count} bad scenario files refused");
 
     let missing = dir.path().join("no-such-scenario.toml");
-    let message = Scenario::load(&missing).expect_err("a missing file loaded");
+    let error = Scenario::load(&missing).expect_err("a missing file loaded");
+    assert!(
+        matches!(error, active_suspension::Error::Scenario(_)),
+        "{error:?}"
+    );
+    let message = error.to_string();
     assert_contains(
         &message,
         &[

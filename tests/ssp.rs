@@ -200,6 +200,7 @@ fn refused(ssp: &Path) -> String {
     match LoadedSystem::load(ssp) {
         Err(e) => e,
         Ok(system) => match system_run(&system, &paper_bump(0.01))
+            .map_err(|e| e.to_string())
             .and_then(|run| system.run(&run).map_err(|f| f.error.to_string()))
         {
             Err(e) => e,

@@ -14,6 +14,7 @@ use active_suspension::report::Report;
 use active_suspension::scenario::{self, Algorithm, Scenario};
 use active_suspension::sweep::{self, ActiveRun, Grid, PassiveRun};
 use active_suspension::system::{self, AssembleError};
+use active_suspension::Error as AppError;
 use cosim::{Results, Value};
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -70,6 +71,23 @@ impl Error {
     }
 }
 
+/// The application's error as the exception of its variant. An output that cannot be written
+/// has no exception of its own in the Python API: it is a SimulationError, as a run that could
+/// not finish its work.
+impl From<AppError> for Error {
+    fn from(e: AppError) -> Error {
+        let kind = match &e {
+            AppError::Scenario(_) => Kind::Scenario,
+            AppError::Fmu(_) => Kind::Fmu,
+            AppError::Simulation(_) | AppError::Output(_) => Kind::Simulation,
+        };
+        Error {
+            kind,
+            message: e.to_string(),
+        }
+    }
+}
+
 impl From<Error> for PyErr {
     fn from(e: Error) -> PyErr {
         match e.kind {
@@ -98,17 +116,17 @@ fn assembly_error(prefix: &str, e: AssembleError) -> Error {
 /// `"toml"` (a scenario file's text, as a sweep's tasks carry it).
 fn load(source: &str, format: &str, name: &str) -> Result<Scenario, Error> {
     match format {
-        "named" => scenario::load_named(source).map_err(Error::scenario),
+        "named" => Ok(scenario::load_named(source)?),
         "json" => {
             let value: toml::Value = serde_json::from_str(source)
                 .map_err(|e| Error::scenario(format!("scenario '{name}': {e}")))?;
             let text = toml::to_string(&value)
                 .map_err(|e| Error::scenario(format!("scenario '{name}': {e}")))?;
             Scenario::parse(&text, name, Path::new("."))
-                .map_err(|e| Error::scenario(format!("scenario '{name}': {e}")))
+                .map_err(|e| e.context(format_args!("scenario '{name}'")).into())
         }
         "toml" => Scenario::parse(source, name, Path::new("."))
-            .map_err(|e| Error::scenario(format!("scenario '{name}': {e}"))),
+            .map_err(|e| e.context(format_args!("scenario '{name}'")).into()),
         other => Err(Error::scenario(format!(
             "scenario format '{other}': expected named, json or toml"
         ))),
@@ -199,13 +217,11 @@ fn run_scenario(mut s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload
             ))
         })?;
     }
-    s.validate()
-        .map_err(|e| Error::scenario(format!("{path}: {e}")))?;
+    s.validate().map_err(|e| e.context(path))?;
     for assignment in &o.set {
-        active_suspension::commands::apply_set(&mut s, assignment).map_err(Error::scenario)?;
+        active_suspension::commands::apply_set(&mut s, assignment)?;
     }
-    s.validate()
-        .map_err(|e| Error::scenario(format!("{path}: {e}")))?;
+    s.validate().map_err(|e| e.context(path))?;
     if s.fmus.system.is_none() {
         if let Some(file) = &s.input_file {
             return Err(Error::scenario(format!(
@@ -272,10 +288,10 @@ fn run_scenario(mut s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload
             match Measures::of(&results) {
                 Ok(m) if results.rows.len() > 1 => measures[slot] = Some(m),
                 Ok(_) => {}
-                Err(e) => failures.push((
-                    kind_name(Kind::Simulation).into(),
-                    format!("{path}: {label} run: {e}"),
-                )),
+                Err(e) => {
+                    let e = Error::from(e.context(format_args!("{path}: {label} run")));
+                    failures.push((kind_name(e.kind).into(), e.message));
+                }
             }
         }
         let termination = results.termination.as_ref().map(|end| {
@@ -389,7 +405,7 @@ fn sweep_base(
                 "scenario '{}': does not read back the same from TOML",
                 base.name
             ))),
-            Err(e) => Err(Error::scenario(format!("scenario '{}': {e}", base.name))),
+            Err(e) => Err(e.context(format_args!("scenario '{}'", base.name)).into()),
         }
     });
     Ok(outcome?)
@@ -421,7 +437,7 @@ fn sweep_threads(
     };
     let outcome = py.detach(|| {
         let base = load(&base, "toml", "sweep")?;
-        sweep::run(&base, &g, threads, &tick).map_err(Error::scenario)
+        sweep::run(&base, &g, threads, &tick).map_err(Error::from)
     })?;
     Ok((
         sweep::csv(&outcome.rows),
@@ -528,8 +544,9 @@ fn scenarios() -> Vec<&'static str> {
 #[pyfunction]
 fn fmu_dir(py: Python<'_>) -> PyResult<String> {
     let dir = py.detach(active_suspension::package::default_fmu_dir);
+    // the FMUs not written is an FmuError, as the runs that lack them say
     dir.map(|d| d.display().to_string())
-        .map_err(FmuError::new_err)
+        .map_err(|e| FmuError::new_err(e.to_string()))
 }
 
 #[pymodule]
