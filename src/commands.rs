@@ -161,43 +161,48 @@ pub fn apply_set(scenario: &mut scenario::Scenario, assignment: &str) -> Result<
     Ok(())
 }
 
-pub fn run(args: &RunArgs) -> Result<(), Error> {
-    let name = args.scenario.as_str();
-    let is_system = Path::new(name).extension().is_some_and(|e| e == "ssp");
-    let path = PathBuf::from(name);
-    let mut scenario = if is_system {
-        let mut s = scenario::load_named(&args.with)?;
-        s.name = path
-            .file_stem()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        s.fmus = scenario::FmuPaths {
-            system: Some(path.clone()),
-            ..Default::default()
-        };
-        s.connections.clear();
-        s.record.clear();
-        s
-    } else {
-        scenario::load_named(name)?
-    };
-    if let Some(duration) = args.duration {
+/// What the command line (or the Python package) replaces in a scenario before a run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOverrides {
+    pub duration: Option<f64>,
+    pub step: Option<f64>,
+    pub algorithm: Option<Algorithm>,
+    pub order: Vec<String>,
+    /// `component:name=value`, parsed by the variable's declared type
+    pub set: Vec<String>,
+    pub input_file: Option<PathBuf>,
+}
+
+/// A scenario with its overrides applied and checked, and every run it makes assembled once
+/// (FMUs loaded, parameters set, connections and recording resolved) and dropped, so that a
+/// mistake is found before anything is written. `path` names the scenario in messages (`name`
+/// too, for the checks of the scenario itself); `is_system`: an SSP run, whose errors name
+/// their own files. Returns the scenario and whether it is our suspension (a system without
+/// a `plant` component runs without the passive baseline and the suspension's measures).
+pub fn prepare_run(
+    mut scenario: scenario::Scenario,
+    path: &str,
+    is_system: bool,
+    overrides: &RunOverrides,
+) -> Result<(scenario::Scenario, bool), Error> {
+    let name = path;
+    if let Some(duration) = overrides.duration {
         scenario.duration = duration;
     }
-    if let Some(step) = args.step {
+    if let Some(step) = overrides.step {
         scenario.step = step;
     }
-    if let Some(a) = args.algorithm {
+    if let Some(a) = overrides.algorithm {
         scenario.algorithm = a;
     }
-    if !args.order.is_empty() {
-        scenario.order = args.order.clone();
+    if !overrides.order.is_empty() {
+        scenario.order = overrides.order.clone();
     }
-    if let Some(file) = &args.input_file {
+    if let Some(file) = &overrides.input_file {
         scenario.input_file = Some(file.to_path_buf());
     }
     scenario.validate().map_err(|e| e.context(name))?;
-    for assignment in &args.set {
+    for assignment in &overrides.set {
         apply_set(&mut scenario, assignment)?;
     }
     scenario.validate().map_err(|e| e.context(name))?;
@@ -229,9 +234,42 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
         if is_system {
             e
         } else {
-            e.context(path.display())
+            e.context(path)
         }
     })?;
+    Ok((scenario, suspension))
+}
+
+pub fn run(args: &RunArgs) -> Result<(), Error> {
+    let name = args.scenario.as_str();
+    let is_system = Path::new(name).extension().is_some_and(|e| e == "ssp");
+    let path = PathBuf::from(name);
+    let scenario = if is_system {
+        let mut s = scenario::load_named(&args.with)?;
+        s.name = path
+            .file_stem()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        s.fmus = scenario::FmuPaths {
+            system: Some(path.clone()),
+            ..Default::default()
+        };
+        s.connections.clear();
+        s.record.clear();
+        s
+    } else {
+        scenario::load_named(name)?
+    };
+    let overrides = RunOverrides {
+        duration: args.duration,
+        step: args.step,
+        algorithm: args.algorithm,
+        order: args.order.clone(),
+        set: args.set.clone(),
+        input_file: args.input_file.clone(),
+    };
+    let (scenario, suspension) =
+        prepare_run(scenario, &path.display().to_string(), is_system, &overrides)?;
     let out = args.out.as_path();
     if out.is_file() {
         return Err(Error::Output(format!(

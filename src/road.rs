@@ -370,6 +370,27 @@ impl Road {
 mod tests {
     use super::*;
 
+    /// The profile of a harmonics road at `x` metres as its sum of cosines, written out, and
+    /// the sum of its amplitudes (the scale of its rounding).
+    fn cosines(road: &Road, x: f64) -> (f64, f64) {
+        let Road::Harmonics {
+            amplitudes,
+            frequencies,
+            phases,
+            ..
+        } = road
+        else {
+            panic!("harmonics expected");
+        };
+        let direct = amplitudes
+            .iter()
+            .zip(frequencies)
+            .zip(phases)
+            .map(|((a, n), phi)| a * (2.0 * PI * n * x + phi).cos())
+            .sum();
+        (direct, amplitudes.iter().sum())
+    }
+
     #[test]
     fn paper_bump_steps_as_the_spec_says() {
         let road = RoadSpec::PaperBump { a0: 0.02, b0: 0.3 }.build();
@@ -405,24 +426,9 @@ mod tests {
         );
         let again = spec.build();
         assert_eq!(road.elevation(1.234), again.elevation(1.234));
-        // the polynomial form against the sum of cosines written out, over 1e4 s at 30 m/s
-        let Road::Harmonics {
-            frequencies,
-            phases,
-            ..
-        } = &road
-        else {
-            panic!("harmonics expected");
-        };
-        let scale: f64 = amplitudes.iter().sum();
+        // the polynomial form against the sum of cosines written out, over 1e4 s at 20 m/s
         for t in [1.0, 1.5, 7.25, 99.999, 1234.5678, 9999.999] {
-            let x = 20.0 * t;
-            let direct: f64 = amplitudes
-                .iter()
-                .zip(frequencies)
-                .zip(phases)
-                .map(|((a, n), phi)| a * (2.0 * PI * n * x + phi).cos())
-                .sum();
+            let (direct, scale) = cosines(&road, 20.0 * t);
             let error = (road.elevation(t) - direct).abs() / scale;
             // Far down the road both forms lose phase to f64 (at x = 2e5 m an angle of 3.5e6
             // rad has an ulp of 5e-10 rad), and they round differently
@@ -445,24 +451,8 @@ mod tests {
                 fade_in: 0.5,
             }
             .build();
-            let Road::Harmonics {
-                amplitudes,
-                frequencies,
-                phases,
-                ..
-            } = &road
-            else {
-                panic!("harmonics expected");
-            };
-            let scale: f64 = amplitudes.iter().sum();
             for t in [0.75, 3.0, 42.42] {
-                let x = 15.0 * t;
-                let direct: f64 = amplitudes
-                    .iter()
-                    .zip(frequencies)
-                    .zip(phases)
-                    .map(|((a, n), phi)| a * (2.0 * PI * n * x + phi).cos())
-                    .sum();
+                let (direct, scale) = cosines(&road, 15.0 * t);
                 let error = (road.elevation(t) - direct).abs() / scale;
                 assert!(error < 1e-12, "{harmonics} harmonics, t = {t}: {error:e}");
             }

@@ -423,38 +423,28 @@ impl<'a, S: Simulator> Master<'a, S> {
     /// gets its inputs after the components that feed it (a topological order; what remains
     /// of a cycle keeps the components' order).
     pub fn schedule(&self) -> Vec<usize> {
-        let n = self.components.len();
-        let mut before = vec![Vec::new(); n];
-        for c in &self.connections {
-            if c.feedthrough && c.from.0 != c.to.0 && !before[c.to.0].contains(&c.from.0) {
-                before[c.to.0].push(c.from.0);
-            }
-        }
-        let mut order = Vec::with_capacity(n);
-        let mut placed = vec![false; n];
-        while order.len() < n {
-            let next = (0..n)
-                .find(|&i| !placed[i] && before[i].iter().all(|&j| placed[j]))
-                .or_else(|| (0..n).find(|&i| !placed[i]));
-            let Some(i) = next else { break };
-            placed[i] = true;
-            order.push(i);
-        }
-        order
+        self.ordered(|c| c.feedthrough)
     }
 
     /// The default Gauss-Seidel order: a component whose outputs feed through from an input
     /// steps after the components feeding that input, so that it answers their outputs at
     /// t_(k+1); otherwise the components' order.
     pub fn feedthrough_order(&self) -> Vec<usize> {
+        self.ordered(|c| {
+            self.connections
+                .iter()
+                .any(|d| d.from.0 == c.to.0 && d.feedthrough)
+        })
+    }
+
+    /// The components in a topological order of "a connection's receiver after its source"
+    /// over the connections for which `after` holds (what remains of a cycle keeps the
+    /// components' order).
+    fn ordered(&self, after: impl Fn(&Connection) -> bool) -> Vec<usize> {
         let n = self.components.len();
         let mut before = vec![Vec::new(); n];
         for c in &self.connections {
-            let receiver_feeds_through = self
-                .connections
-                .iter()
-                .any(|d| d.from.0 == c.to.0 && d.feedthrough);
-            if receiver_feeds_through && c.from.0 != c.to.0 && !before[c.to.0].contains(&c.from.0) {
+            if after(c) && c.from.0 != c.to.0 && !before[c.to.0].contains(&c.from.0) {
                 before[c.to.0].push(c.from.0);
             }
         }

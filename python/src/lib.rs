@@ -201,49 +201,25 @@ struct Overrides {
 /// `suspension run` without its files: the same preparation as `commands::run` (the
 /// overrides, validation, `--set`, every run assembled before the first one starts), the same
 /// runs, measures and report. `path` is how the CLI names the scenario in its messages.
-fn run_scenario(mut s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload, Error> {
-    if let Some(duration) = o.duration {
-        s.duration = duration;
-    }
-    if let Some(step) = o.step {
-        s.step = step;
-    }
-    if let Some(name) = &o.algorithm {
-        s.algorithm = Algorithm::from_name(name).ok_or_else(|| {
+fn run_scenario(s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload, Error> {
+    let algorithm = match &o.algorithm {
+        None => None,
+        Some(name) => Some(Algorithm::from_name(name).ok_or_else(|| {
             let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
             Error::scenario(format!(
                 "--algorithm {name}: expected one of {}",
                 names.join(", ")
             ))
-        })?;
-    }
-    s.validate().map_err(|e| e.context(path))?;
-    for assignment in &o.set {
-        active_suspension::commands::apply_set(&mut s, assignment)?;
-    }
-    s.validate().map_err(|e| e.context(path))?;
-    if s.fmus.system.is_none() {
-        if let Some(file) = &s.input_file {
-            return Err(Error::scenario(format!(
-                "{}: an input file drives the inputs of an SSP system; this run is not one",
-                file.display()
-            )));
-        }
-    }
-    let suspension = match &s.fmus.system {
-        Some(ssp) => ssp::LoadedSystem::load(ssp)
-            .map_err(|message| Error {
-                kind: Kind::Fmu,
-                message,
-            })?
-            .fmu(active_suspension::package::PLANT)
-            .is_some(),
-        None => true,
+        })?),
     };
-    if !suspension {
-        s.passive_baseline = false;
-    }
-    system::check_runs(&s).map_err(|e| assembly_error(&format!("{path}: "), e))?;
+    let overrides = active_suspension::commands::RunOverrides {
+        duration: o.duration,
+        step: o.step,
+        algorithm,
+        set: o.set.clone(),
+        ..Default::default()
+    };
+    let (s, suspension) = active_suspension::commands::prepare_run(s, path, false, &overrides)?;
 
     let mut failures: Vec<(String, String)> = Vec::new();
     let mut runs = Vec::new();
