@@ -270,3 +270,16 @@ def test_the_gil_is_released_while_the_engine_runs():
     during = [x for x in ticks if started <= x <= started + elapsed]
     gaps = [b - a for a, b in zip(during, during[1:])]
     assert during and max(gaps) < 0.05, (len(during), max(gaps, default=math.inf))
+
+
+def test_the_example_script_sweeps_and_draws_its_map(tmp_path):
+    """examples/python_ratio_map.py as a user runs it (short runs): the 25-point map is drawn
+    and its table printed."""
+    out = tmp_path / "map.png"
+    res = subprocess.run([sys.executable, os.path.join(REPO, "examples", "python_ratio_map.py"),
+                          "--duration", "0.5", "--out", str(out)],
+                         cwd=str(tmp_path), capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    with open(out, "rb") as f:
+        assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+    assert "rms_acc_ratio" in res.stdout and f"written: {out}" in res.stdout
