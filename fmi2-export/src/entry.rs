@@ -363,8 +363,15 @@ pub unsafe fn get<M: Model, T: ValueType>(
         call::<M>(c, |s| {
             let vrs = slice(vr, n).ok_or_else(|| bad_pointer("vr"))?;
             let out = slice_mut(value, n).ok_or_else(|| bad_pointer("value"))?;
-            let got = s.instance.get(T::KIND, vrs, |vars, r| T::read(vars, r))?;
-            T::write(got, out, &mut s.returned_strings);
+            if T::DIRECT {
+                // no buffer in between: a get allocates nothing
+                s.instance.get_into(T::KIND, vrs, out, |vars, r| {
+                    T::read(vars, r).and_then(T::direct)
+                })?;
+            } else {
+                let got = s.instance.get(T::KIND, vrs, |vars, r| T::read(vars, r))?;
+                T::write(got, out, &mut s.returned_strings);
+            }
             Ok(Status::Ok)
         })
     }
@@ -391,6 +398,15 @@ pub unsafe fn set<M: Model, T: ValueType>(
             let vals = slice(value, n).ok_or_else(|| bad_pointer("value"))?;
             if let Some(name) = T::SET_LOGGED_AS {
                 s.instance.log_call(|| format!("{name}({vrs:?}, {vals:?})"));
+            }
+            // the usual few values on the stack: a set allocates nothing
+            const ON_STACK: usize = 16;
+            if vals.len() <= ON_STACK {
+                let mut values = [crate::instance::Value::Real(0.0); ON_STACK];
+                for (slot, v) in values.iter_mut().zip(vals) {
+                    *slot = T::value(v)?;
+                }
+                return s.instance.set(T::KIND, vrs, &values[..vals.len()]);
             }
             let values = vals
                 .iter()

@@ -48,7 +48,7 @@ pub trait LogSink: Send {
 }
 
 /// The value of one variable, typed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Value<'a> {
     Real(f64),
     Integer(i32),
@@ -310,6 +310,32 @@ impl<M: Model> Instance<M> {
             .find(|v| v.value_reference == vr && v.kind == kind)
     }
 
+    /// Reads values straight into `out` (one per value reference). In initialisation mode the
+    /// outputs are those of the initial state. On a refusal `out` may be partly written, which
+    /// FMI 2.0 allows for a call that returns fmi2Error; the instance is unchanged.
+    pub fn get_into<T>(
+        &self,
+        kind: ValueKind,
+        vrs: &[u32],
+        out: &mut [T],
+        mut read: impl FnMut(&M::Variables, u32) -> Option<T>,
+    ) -> CallResult<()> {
+        self.require(Call::GetValues)?;
+        let initialized;
+        let vars = if self.core.fsm == FmiState::InitializationMode {
+            initialized = self.initialized_copy(false)?.0;
+            &initialized.vars
+        } else {
+            &self.core.vars
+        };
+        for (slot, vr) in out.iter_mut().zip(vrs) {
+            *slot = read(vars, *vr).ok_or_else(|| {
+                Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
+            })?;
+        }
+        Ok(())
+    }
+
     /// Reads values. In initialisation mode the outputs are those of the initial state.
     pub fn get<T>(
         &self,
@@ -349,7 +375,22 @@ impl<M: Model> Instance<M> {
             self.check_settable(info)?;
             check_value(info, value)?;
         }
-        let mut vars = self.core.vars.clone();
+        // every variable is stored (which the generated tables promise) before any is set, so
+        // the values go in place: a refusal changes nothing, and no copy of the variables
+        let vars = &mut self.core.vars;
+        for (vr, value) in vrs.iter().zip(values) {
+            let stored = match value {
+                Value::Real(_) => vars.get_real(*vr).is_some(),
+                Value::Integer(_) => vars.get_integer(*vr).is_some(),
+                Value::Boolean(_) => vars.get_boolean(*vr).is_some(),
+                Value::String(_) => vars.get_string(*vr).is_some(),
+            };
+            if !stored {
+                return Err(Refusal::error(format!(
+                    "value reference {vr} is declared but not stored; the generated tables disagree"
+                )));
+            }
+        }
         for (vr, value) in vrs.iter().zip(values) {
             let applied = match value {
                 Value::Real(x) => vars.set_real(*vr, *x),
@@ -359,11 +400,10 @@ impl<M: Model> Instance<M> {
             };
             if !applied {
                 return Err(Refusal::error(format!(
-                    "value reference {vr} is declared but not stored; the generated tables disagree"
+                    "value reference {vr} is readable but not settable; the generated tables disagree"
                 )));
             }
         }
-        self.core.vars = vars;
         if self.core.fsm == FmiState::StepComplete {
             self.core.model.update_outputs(&mut self.core.vars);
         }

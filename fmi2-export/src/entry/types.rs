@@ -44,6 +44,15 @@ pub trait ValueType {
     /// kept in `strings`, which the instance holds on to after the call.
     fn write(got: Vec<Self::Read>, out: &mut [Self::C], strings: &mut Vec<CString>);
 
+    /// A value read as the master's array element, for the types that need no storage of
+    /// their own (all but String): their get writes straight into the master's array.
+    fn direct(_read: Self::Read) -> Option<Self::C> {
+        None
+    }
+
+    /// Whether [`Self::direct`] converts every value of this type.
+    const DIRECT: bool = false;
+
     /// One element of the master's array as the [`Value`] that [`Instance::set`] checks.
     ///
     /// # Safety
@@ -89,6 +98,11 @@ impl ValueType for Real {
         out.copy_from_slice(&got);
     }
 
+    const DIRECT: bool = true;
+    fn direct(read: f64) -> Option<Fmi2Real> {
+        Some(read)
+    }
+
     unsafe fn value(c: &Fmi2Real) -> CallResult<Value<'_>> {
         Ok(Value::Real(*c))
     }
@@ -106,6 +120,11 @@ impl ValueType for Integer {
 
     fn write(got: Vec<i32>, out: &mut [Fmi2Integer], _: &mut Vec<CString>) {
         out.copy_from_slice(&got);
+    }
+
+    const DIRECT: bool = true;
+    fn direct(read: i32) -> Option<Fmi2Integer> {
+        Some(read)
     }
 
     unsafe fn value(c: &Fmi2Integer) -> CallResult<Value<'_>> {
@@ -127,6 +146,11 @@ impl ValueType for Boolean {
         for (o, g) in out.iter_mut().zip(got) {
             *o = fmi2_boolean(g);
         }
+    }
+
+    const DIRECT: bool = true;
+    fn direct(read: bool) -> Option<Fmi2Boolean> {
+        Some(fmi2_boolean(read))
     }
 
     unsafe fn value(c: &Fmi2Boolean) -> CallResult<Value<'_>> {
