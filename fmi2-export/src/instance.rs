@@ -310,6 +310,17 @@ impl<M: Model> Instance<M> {
             .find(|v| v.value_reference == vr && v.kind == kind)
     }
 
+    /// The variables a get reads: in initialisation mode those of the initial state.
+    fn readable<R>(&self, f: impl FnOnce(&M::Variables) -> CallResult<R>) -> CallResult<R> {
+        self.require(Call::GetValues)?;
+        if self.core.fsm == FmiState::InitializationMode {
+            let initialized = self.initialized_copy(false)?.0;
+            f(&initialized.vars)
+        } else {
+            f(&self.core.vars)
+        }
+    }
+
     /// Reads values straight into `out` (one per value reference). In initialisation mode the
     /// outputs are those of the initial state. On a refusal `out` may be partly written, which
     /// FMI 2.0 allows for a call that returns fmi2Error; the instance is unchanged.
@@ -320,20 +331,12 @@ impl<M: Model> Instance<M> {
         out: &mut [T],
         mut read: impl FnMut(&M::Variables, u32) -> Option<T>,
     ) -> CallResult<()> {
-        self.require(Call::GetValues)?;
-        let initialized;
-        let vars = if self.core.fsm == FmiState::InitializationMode {
-            initialized = self.initialized_copy(false)?.0;
-            &initialized.vars
-        } else {
-            &self.core.vars
-        };
-        for (slot, vr) in out.iter_mut().zip(vrs) {
-            *slot = read(vars, *vr).ok_or_else(|| {
-                Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
-            })?;
-        }
-        Ok(())
+        self.readable(|vars| {
+            for (slot, vr) in out.iter_mut().zip(vrs) {
+                *slot = read(vars, *vr).ok_or_else(|| unknown(kind, *vr))?;
+            }
+            Ok(())
+        })
     }
 
     /// Reads values. In initialisation mode the outputs are those of the initial state.
@@ -343,21 +346,11 @@ impl<M: Model> Instance<M> {
         vrs: &[u32],
         mut read: impl FnMut(&M::Variables, u32) -> Option<T>,
     ) -> CallResult<Vec<T>> {
-        self.require(Call::GetValues)?;
-        let initialized;
-        let vars = if self.core.fsm == FmiState::InitializationMode {
-            initialized = self.initialized_copy(false)?.0;
-            &initialized.vars
-        } else {
-            &self.core.vars
-        };
-        vrs.iter()
-            .map(|vr| {
-                read(vars, *vr).ok_or_else(|| {
-                    Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
-                })
-            })
-            .collect()
+        self.readable(|vars| {
+            vrs.iter()
+                .map(|vr| read(vars, *vr).ok_or_else(|| unknown(kind, *vr)))
+                .collect()
+        })
     }
 
     /// Checks every value first and then applies all of them, so a refused call changes nothing.
@@ -369,9 +362,7 @@ impl<M: Model> Instance<M> {
             ));
         }
         for (vr, value) in vrs.iter().zip(values) {
-            let info = Self::info(*vr, kind).ok_or_else(|| {
-                Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
-            })?;
+            let info = Self::info(*vr, kind).ok_or_else(|| unknown(kind, *vr))?;
             self.check_settable(info)?;
             check_value(info, value)?;
         }
@@ -691,4 +682,9 @@ fn check_value(info: &VariableInfo, value: &Value) -> CallResult<()> {
         }
     }
     Ok(())
+}
+
+/// The refusal of a value reference that names no variable of the type asked for.
+fn unknown(kind: ValueKind, vr: u32) -> Refusal {
+    Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
 }
