@@ -290,19 +290,12 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
     let steps = (scenario.duration / scenario.step).ceil().max(1.0);
     let csv_every = match args.output_interval {
         None => 1,
-        Some(interval) => {
-            let every = (interval / scenario.step).round();
-            if !(interval.is_finite()
-                && every >= 1.0
-                && (every * scenario.step - interval).abs() <= 1e-9 * interval)
-            {
-                return Err(Error::Scenario(format!(
-                    "--output-interval {interval}: expected a whole multiple of the step ({} s)",
-                    scenario.step
-                )));
-            }
-            every as u64
-        }
+        Some(interval) => cosim::steps_per_row(interval, scenario.step).ok_or_else(|| {
+            Error::Scenario(format!(
+                "--output-interval {interval}: expected a whole multiple of the step ({} s)",
+                scenario.step
+            ))
+        })?,
     };
     // the figure needs no more than ~20 000 points a series
     let keep_every = (steps / 20_000.0).ceil().max(1.0) as u64;
@@ -358,15 +351,7 @@ pub fn run(args: &RunArgs) -> Result<(), Error> {
                 termination: Some(end),
                 ..
             }) => {
-                sayln!(
-                    "  {label}: {} ended the run at t = {} s{}",
-                    end.component,
-                    end.time,
-                    end.reason
-                        .as_deref()
-                        .map(|r| format!(": {r}"))
-                        .unwrap_or_default()
-                );
+                sayln!("  {label}: {end}");
                 results.termination = Some(Box::new(end));
             }
             Ok(_) => {}
@@ -963,13 +948,11 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), Error> {
         )));
     }
     let interval = args.output_interval.unwrap_or(step);
-    let every = (interval / step).round();
-    if !(interval.is_finite() && every >= 1.0 && (every * step - interval).abs() <= 1e-9 * interval)
-    {
-        return Err(argument(format!(
+    let every = cosim::steps_per_row(interval, step).ok_or_else(|| {
+        argument(format!(
             "--output-interval {interval}: expected a whole multiple of the step ({step} s)"
-        )));
-    }
+        ))
+    })?;
     let mut order = Vec::new();
     for name in &args.order {
         let i = names.iter().position(|n| n == name).ok_or_else(|| {
@@ -1007,7 +990,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), Error> {
     }
     let mut setup = Setup::new(start, stop, step, args.algorithm);
     setup.order = order;
-    setup.output_every = every as u64;
+    setup.output_every = every;
 
     let mut recorder = crate::recording::Recorder::new(
         crate::recording::CsvFile::create(&args.output_file)?,
@@ -1026,12 +1009,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), Error> {
             termination: Some(end),
             ..
         }) => {
-            sayln!(
-                "{} ended the run at t = {} s{}",
-                end.component,
-                end.time,
-                end.reason.map(|r| format!(": {r}")).unwrap_or_default()
-            );
+            sayln!("{end}");
             Ok(())
         }
         Ok(_) => Ok(()),

@@ -220,10 +220,7 @@ enum Command {
 }
 
 fn parse_algorithm(name: &str) -> Result<Algorithm, Error> {
-    Algorithm::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
-        Error::Scenario(format!("expected one of {}", names.join(", ")))
-    })
+    name.parse().map_err(Error::Scenario)
 }
 
 /// `--start-values a 1 b 2` and `--set a=1` as (name, value) pairs, in the order given.

@@ -14,9 +14,9 @@ mod master;
 pub mod simulator;
 
 pub use master::{
-    csv_line, Algorithm, Component, Connection, EngineError, External, Failure, Interrupted,
-    LogEntry, Master, Observer, ObserverError, Outcome, Probe, Results, Setup, Termination,
-    MAX_PROPAGATION_PASSES,
+    csv_line, steps_per_row, Algorithm, Component, Connection, EngineError, External, Failure,
+    Interrupted, LogEntry, Master, Observer, ObserverError, Outcome, Probe, Results, Setup,
+    Termination, MAX_PROPAGATION_PASSES,
 };
 pub use simulator::{CallError, Kind, LogLine, Severity, Simulator, StepOutcome, Value};
 

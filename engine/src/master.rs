@@ -55,6 +55,18 @@ impl std::fmt::Display for Algorithm {
     }
 }
 
+impl std::str::FromStr for Algorithm {
+    /// `expected one of sampled, jacobi, gauss-seidel`
+    type Err = String;
+
+    fn from_str(name: &str) -> Result<Algorithm, String> {
+        Algorithm::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
+            format!("expected one of {}", names.join(", "))
+        })
+    }
+}
+
 pub struct Component<S> {
     pub name: String,
     pub simulator: S,
@@ -126,6 +138,25 @@ pub struct Termination {
     pub time: f64,
     /// The last message it logged in that step, if it logged one.
     pub reason: Option<String>,
+}
+
+impl std::fmt::Display for Termination {
+    /// `plant ended the run at t = 0.5 s: <its last message>`
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} ended the run at t = {} s", self.component, self.time)?;
+        match &self.reason {
+            Some(reason) => write!(f, ": {reason}"),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The communication steps between two recorded rows for an output interval: the interval
+/// must be a whole multiple of the step (within 1e-9 of it), at least one step.
+pub fn steps_per_row(interval: f64, step: f64) -> Option<u64> {
+    let every = (interval / step).round();
+    (interval.is_finite() && every >= 1.0 && (every * step - interval).abs() <= 1e-9 * interval)
+        .then_some(every as u64)
 }
 
 /// How a run ended when it did not fail.

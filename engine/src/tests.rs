@@ -719,6 +719,10 @@ fn a_requested_end_records_the_point_reached_and_terminates() {
             (end.component.as_str(), end.time, end.reason.as_deref()),
             ("a", 0.25, Some("end_at reached at 0.25"))
         );
+        assert_eq!(
+            end.to_string(),
+            "a ended the run at t = 0.25 s: end_at reached at 0.25"
+        );
         assert!(
             j.borrow().iter().any(|e| e == "b terminate"),
             "{:?}",
@@ -747,4 +751,19 @@ fn an_output_interval_records_every_nth_point_and_the_last() {
         *failure.error,
         EngineError::InvalidOutputInterval(0)
     ));
+}
+
+#[test]
+fn an_output_interval_is_a_whole_number_of_steps() {
+    assert_eq!(steps_per_row(0.2, 0.1), Some(2));
+    assert_eq!(steps_per_row(1e-3, 1e-3), Some(1));
+    assert_eq!(steps_per_row(1.0, 5e-5), Some(20_000));
+    assert_eq!(steps_per_row(0.0025, 1e-3), None);
+    assert_eq!(steps_per_row(5e-4, 1e-3), None);
+    assert_eq!(steps_per_row(f64::NAN, 1e-3), None);
+    assert_eq!("gauss-seidel".parse(), Ok(Algorithm::GaussSeidel));
+    assert_eq!(
+        "newton".parse::<Algorithm>(),
+        Err("expected one of sampled, jacobi, gauss-seidel".to_string())
+    );
 }

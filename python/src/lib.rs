@@ -204,13 +204,10 @@ struct Overrides {
 fn run_scenario(s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload, Error> {
     let algorithm = match &o.algorithm {
         None => None,
-        Some(name) => Some(Algorithm::from_name(name).ok_or_else(|| {
-            let names: Vec<&str> = Algorithm::ALL.iter().map(|a| a.name()).collect();
-            Error::scenario(format!(
-                "--algorithm {name}: expected one of {}",
-                names.join(", ")
-            ))
-        })?),
+        Some(name) => Some(
+            name.parse::<Algorithm>()
+                .map_err(|e| Error::scenario(format!("--algorithm {name}: {e}")))?,
+        ),
     };
     let overrides = active_suspension::commands::RunOverrides {
         duration: o.duration,
@@ -270,17 +267,7 @@ fn run_scenario(s: Scenario, path: &str, o: &Overrides) -> Result<RunPayload, Er
                 }
             }
         }
-        let termination = results.termination.as_ref().map(|end| {
-            format!(
-                "{} ended the run at t = {} s{}",
-                end.component,
-                end.time,
-                end.reason
-                    .as_deref()
-                    .map(|r| format!(": {r}"))
-                    .unwrap_or_default()
-            )
-        });
+        let termination = results.termination.as_ref().map(|end| end.to_string());
         let log = results.log.iter().map(|e| e.to_string()).collect();
         runs.push((
             label.to_string(),

@@ -12,6 +12,8 @@ import zipfile
 
 import pytest
 
+from fmu_support import set_typed
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCES = os.path.normpath(os.path.join(HERE, "..", "c-fmus"))
 NAMES = ("AllTypes", "Terminator", "Integrator", "Feedthrough")
@@ -164,16 +166,7 @@ class Slave:
         return self.vars[name].valueReference
 
     def set(self, values: dict):
-        for name, value in values.items():
-            v = self.vars[name]
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:
-                self.fmu.setString([v.valueReference], [str(value)])
+        set_typed(self.fmu, self.vars, values)
 
     def get(self, name: str):
         v = self.vars[name]

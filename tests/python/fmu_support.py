@@ -13,6 +13,20 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 FMU_DIR = os.path.normpath(os.path.join(HERE, "..", "..", "target", "fmu"))
 
 
+def set_typed(fmu, variables: dict, values: dict):
+    """Sets each value through the setter of its variable's declared type."""
+    for name, value in values.items():
+        v = variables[name]
+        if v.type == "Real":
+            fmu.setReal([v.valueReference], [float(value)])
+        elif v.type in ("Integer", "Enumeration"):
+            fmu.setInteger([v.valueReference], [int(value)])
+        elif v.type == "Boolean":
+            fmu.setBoolean([v.valueReference], [bool(value)])
+        else:
+            fmu.setString([v.valueReference], [str(value)])
+
+
 def fmu_path(model_identifier: str, env_var: str) -> str:
     """<repo>/target/fmu/<id>.fmu, or where the environment variable `env_var` points."""
     env = os.environ.get(env_var)
@@ -84,16 +98,7 @@ class Session:
         return [self.vars[n].valueReference for n in names]
 
     def set(self, values: dict):
-        for name, value in values.items():
-            v = self.vars[name]
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:
-                self.fmu.setString([v.valueReference], [str(value)])
+        set_typed(self.fmu, self.vars, values)
 
     def get(self, names) -> dict:
         out = {}

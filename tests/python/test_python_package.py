@@ -15,6 +15,7 @@ import pytest
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import fmu_support as fs  # noqa: E402
+from test_master import suspension  # noqa: E402,F401
 
 REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
 
@@ -32,17 +33,6 @@ DURATION = 1.5
 
 def report(msg: str):
     print(f"\n[python] {msg}", flush=True)
-
-
-@pytest.fixture(scope="session")
-def suspension():
-    path = os.environ.get("SUSPENSION_BIN") or os.path.join(REPO, "target", "release", "suspension")
-    if not os.path.isfile(path):
-        msg = f"the master binary is not at {path} (cargo build --release)"
-        if fs.fmu_required():
-            pytest.fail(msg)
-        pytest.skip(msg)
-    return path
 
 
 def cli(suspension, *args, cwd):
