@@ -3,7 +3,8 @@
 //! - master: the Rust master on the packaged FMUs (dlopen, C ABI, logging shim).
 //!
 //! `scripts/bench` runs this and the fmpy loop side by side and prints the ratios.
-//! Run alone: cargo bench --bench closed_loop; `-- direct` times the direct path only.
+//! Run alone: cargo bench --bench closed_loop; `-- direct` times the direct path only, and
+//! `-- master` and `-- direct-once` run one path once (for a profiler).
 //!
 //! The direct path's accuracy is printed beside its time: body.position against the same
 //! loop at the plant's tightest tolerance (rtol 1e-10), and the measures of the run
@@ -16,7 +17,7 @@ use fmu_measures::measures::{over_run, Sample};
 use fmu_plant::integrator::Statistics;
 use std::time::Instant;
 
-const REPEATS: usize = 5;
+const REPEATS: usize = 15;
 /// The plant's tightest `integrator_tolerance`: the reference of the accuracy check.
 const REFERENCE_TOLERANCE: f64 = 1e-10;
 
@@ -204,6 +205,25 @@ fn main() {
     let (stop, h) = (scenario.duration, scenario.step);
     let steps = (stop / h).round();
     let direct_only = std::env::args().any(|a| a == "direct");
+    if std::env::args().any(|a| a == "direct-once") {
+        // one direct run alone, for a profiler
+        let (seconds, rms) = direct(stop, h);
+        println!(
+            "direct: {:.2} us / step, RMS acc {rms:.5}",
+            seconds / steps * 1e6
+        );
+        return;
+    }
+    if std::env::args().any(|a| a == "master") {
+        // one master run alone, for a profiler (valgrind --tool=callgrind)
+        let (assemble_s, master_s, master_rms) = master(&scenario);
+        println!(
+            "Rust master: {:.2} us / step, loading {:.2} ms, RMS acc {master_rms:.5}",
+            master_s / steps * 1e6,
+            assemble_s * 1e3
+        );
+        return;
+    }
     if direct_only {
         let (direct_s, direct_rms) = best((0..REPEATS).map(|_| direct(stop, h)));
         let (error, measures) = direct_accuracy(stop, h);

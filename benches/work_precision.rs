@@ -100,6 +100,8 @@ fn simulate(case: Case, tolerance: f64) -> Run {
             .do_step(&mut pv, &step, &mut log)
             .expect("the run completes");
         log.drain().for_each(drop);
+        // a step leaves the outputs to be refreshed before they are read (Model::do_step)
+        plant.update_outputs(&mut pv);
         body_position.push(pv.outputs.body_position);
         body_acceleration.push(pv.outputs.body_acceleration);
     }

@@ -796,6 +796,7 @@ fn assemble_fmu(
                 value_reference: v.value_reference,
                 kind: fmi2_import::wiring::kind_of(v.kind())?,
                 name: v.name.clone(),
+                feedthrough: fmi2_import::wiring::feeds_through(&fmu, &v.name),
             })
         })
         .collect();

@@ -187,6 +187,12 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
 
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario's active or passive
 /// run.
+/// Whether a recorded `component:variable` may depend directly on its component's inputs.
+fn probe_feeds_through(fmus: &[&Fmu], component: usize, qualified: &str) -> bool {
+    let name = qualified.split_once(':').map_or(qualified, |(_, v)| v);
+    feeds_through(fmus[component], name)
+}
+
 pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, AssembleError> {
     use AssembleError::{Fmu as FmuFault, Scenario as ScenarioFault};
     if let Some(ssp) = &scenario.fmus.system {
@@ -393,6 +399,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, Assemble
             component,
             value_reference,
             kind,
+            feedthrough: probe_feeds_through(&fmus, component, &qualified),
             name: qualified,
         });
     }
@@ -411,6 +418,7 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, Assemble
             component,
             value_reference,
             kind,
+            feedthrough: probe_feeds_through(&fmus, component, qualified),
             name: qualified.to_string(),
         });
     }

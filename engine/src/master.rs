@@ -100,6 +100,9 @@ pub struct Probe {
     pub value_reference: u32,
     pub kind: Kind,
     pub name: String,
+    /// Whether the variable may depend directly on its component's inputs (true when
+    /// unknown); one that does not is read together with the connections' sources.
+    pub feedthrough: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -423,27 +426,82 @@ struct Buffers {
     value_references: Vec<u32>,
 }
 
+/// One value per connection, in the array of the connection's type (indexed by connection;
+/// the other arrays' entries for it go unused): the values in flight stay unboxed.
+#[derive(Default)]
+struct Store {
+    reals: Vec<f64>,
+    integers: Vec<i32>,
+    booleans: Vec<bool>,
+    strings: Vec<String>,
+}
+
+impl Store {
+    fn new(connections: usize) -> Store {
+        Store {
+            reals: vec![0.0; connections],
+            integers: vec![0; connections],
+            booleans: vec![false; connections],
+            strings: vec![String::new(); connections],
+        }
+    }
+
+    fn value(&self, kind: Kind, k: usize) -> Value {
+        match kind {
+            Kind::Real => Value::Real(self.reals[k]),
+            Kind::Integer => Value::Integer(self.integers[k]),
+            Kind::Boolean => Value::Boolean(self.booleans[k]),
+            Kind::String => Value::String(self.strings[k].clone()),
+        }
+    }
+}
+
 /// What a run works with besides the simulators: the call plan and the values in flight.
 struct Plan {
     /// Per receiver: the sources of its connections, by source component and type.
     sources_of: Vec<Vec<Group>>,
+    /// Per receiver: the sources of its connections that feed through, by source component
+    /// and type (read in the receiver's turn of a one-pass update).
+    feedthrough_sources_of: Vec<Vec<Group>>,
+    /// The connections' sources that do not feed through, by source component and type:
+    /// their values do not depend on any input, so a one-pass update reads them first.
+    direct_sources: Vec<Group>,
     /// Every connection's source, by source component and type (for Jacobi).
     all_sources: Vec<Group>,
-    /// Per receiver: its connected inputs, by type (`component` is the receiver).
+    /// Per receiver: its connected inputs, by type (`component` is the receiver); a
+    /// receiver driven by externals has a Real group, maybe without connections.
     inputs_of: Vec<Vec<Group>>,
+    /// Per receiver: the externals that drive it.
+    externals_of: Vec<Vec<usize>>,
     /// Receivers with connected inputs, in [`Master::schedule`] order.
     schedule: Vec<usize>,
+    /// Receivers with connected or external inputs, in [`Master::schedule`] order.
+    turns: Vec<usize>,
+    /// The feedthrough connections form no loop: the sampled scheme's inputs reach their
+    /// fixed point in one pass over [`Plan::turns`] (see [`Master::update_in_one_pass`]).
+    one_pass: bool,
     /// The Gauss-Seidel stepping order.
     order: Vec<usize>,
     /// Probes read from their simulator, slots counted from the first probe column.
     probe_reads: Vec<Group>,
+    /// For a one-pass update: the connections' sources that do not feed through, together
+    /// with the probes of their components that do not either, one call per component and
+    /// type (a slot below the number of connections is a connection, above it a probe
+    /// counted from there) ...
+    direct_sources_and_probes: Vec<Group>,
+    /// ... and the other probes, read after the inputs are set, slots as in `probe_reads`.
+    /// (A component whose outputs nobody reads before its inputs are set is read once,
+    /// after: an FMU that refreshes its outputs lazily computes them once per step.)
+    late_probe_reads: Vec<Group>,
     /// Probes of connected inputs, recorded as the value set: (probe, connection).
     probe_inputs: Vec<(usize, usize)>,
     /// Each connection's source value as last read.
-    read: Vec<Value>,
-    /// Each connection's value as last set on its receiver.
-    set: Vec<Option<Value>>,
-    /// Each external's value as last set.
+    read: Store,
+    /// Each connection's value as last set on its receiver...
+    set: Store,
+    /// ... once it has been set.
+    primed: Vec<bool>,
+    /// Each external's value as last computed.
     external_values: Vec<f64>,
     row: Vec<Value>,
     buffers: Buffers,
@@ -515,21 +573,41 @@ impl<'a, S: Simulator> Master<'a, S> {
             let c = &self.connections[k];
             (k, c.from.0, c.from.1, c.kind)
         };
-        let sources_of = (0..n)
+        let connections = self.connections.len();
+        let sources_of_where = |keep: &dyn Fn(&Connection) -> bool| -> Vec<Vec<Group>> {
+            (0..n)
+                .map(|r| {
+                    groups(
+                        (0..connections)
+                            .filter(|&k| {
+                                self.connections[k].to.0 == r && keep(&self.connections[k])
+                            })
+                            .map(source),
+                        n,
+                    )
+                })
+                .collect()
+        };
+        let sources_of = sources_of_where(&|_| true);
+        let feedthrough_sources_of = sources_of_where(&|c| c.feedthrough);
+        let direct_sources = groups(
+            (0..connections)
+                .filter(|&k| !self.connections[k].feedthrough)
+                .map(source),
+            n,
+        );
+        let all_sources = groups((0..connections).map(source), n);
+        let externals_of: Vec<Vec<usize>> = (0..n)
             .map(|r| {
-                groups(
-                    (0..self.connections.len())
-                        .filter(|&k| self.connections[k].to.0 == r)
-                        .map(source),
-                    n,
-                )
+                (0..self.externals.len())
+                    .filter(|&e| self.externals[e].to.0 == r)
+                    .collect()
             })
             .collect();
-        let all_sources = groups((0..self.connections.len()).map(source), n);
-        let inputs_of = (0..n)
+        let mut inputs_of = (0..n)
             .map(|r| {
                 groups(
-                    (0..self.connections.len())
+                    (0..connections)
                         .filter(|&k| self.connections[k].to.0 == r)
                         .map(|k| {
                             let c = &self.connections[k];
@@ -539,11 +617,38 @@ impl<'a, S: Simulator> Master<'a, S> {
                 )
             })
             .collect::<Vec<_>>();
-        let schedule = self
-            .schedule()
-            .into_iter()
+        for (r, groups) in inputs_of.iter_mut().enumerate() {
+            if !externals_of[r].is_empty() && groups.iter().all(|g| g.kind != Kind::Real) {
+                groups.insert(
+                    0,
+                    Group {
+                        component: r,
+                        kind: Kind::Real,
+                        value_references: Vec::new(),
+                        slots: Vec::new(),
+                    },
+                );
+            }
+        }
+        let ordered = self.schedule();
+        let schedule: Vec<usize> = ordered
+            .iter()
+            .copied()
+            .filter(|&r| self.connections.iter().any(|c| c.to.0 == r))
+            .collect();
+        let turns: Vec<usize> = ordered
+            .iter()
+            .copied()
             .filter(|&r| !inputs_of[r].is_empty())
             .collect();
+        let mut position = vec![0; n];
+        for (i, &c) in ordered.iter().enumerate() {
+            position[c] = i;
+        }
+        let one_pass = self
+            .connections
+            .iter()
+            .all(|c| !c.feedthrough || position[c.from.0] < position[c.to.0]);
         let connection_into = |p: &Probe| {
             self.connections
                 .iter()
@@ -552,26 +657,61 @@ impl<'a, S: Simulator> Master<'a, S> {
         let probe_inputs = (0..self.probes.len())
             .filter_map(|i| connection_into(&self.probes[i]).map(|k| (i, k)))
             .collect::<Vec<_>>();
-        let probe_reads = groups(
+        let read_probe = |i: &usize| !probe_inputs.iter().any(|(p, _)| p == i);
+        let probe_item = |i: usize| {
+            let p = &self.probes[i];
+            (i, p.component, p.value_reference, p.kind)
+        };
+        let probe_reads = groups((0..self.probes.len()).filter(read_probe).map(probe_item), n);
+        let read_first = |i: &usize| {
+            let p = &self.probes[*i];
+            !p.feedthrough
+                && self
+                    .connections
+                    .iter()
+                    .any(|c| !c.feedthrough && c.from.0 == p.component)
+        };
+        let late_probe_reads = groups(
             (0..self.probes.len())
-                .filter(|i| !probe_inputs.iter().any(|(p, _)| p == i))
-                .map(|i| {
-                    let p = &self.probes[i];
-                    (i, p.component, p.value_reference, p.kind)
-                }),
+                .filter(read_probe)
+                .filter(|i| !read_first(i))
+                .map(probe_item),
+            n,
+        );
+        let direct_sources_and_probes = groups(
+            (0..connections)
+                .filter(|&k| !self.connections[k].feedthrough)
+                .map(source)
+                .chain(
+                    (0..self.probes.len())
+                        .filter(read_probe)
+                        .filter(read_first)
+                        .map(|i| {
+                            let (slot, c, vr, kind) = probe_item(i);
+                            (connections + slot, c, vr, kind)
+                        }),
+                ),
             n,
         );
         let width = 1 + self.externals.len() + self.probes.len();
         Ok(Plan {
             sources_of,
+            feedthrough_sources_of,
+            direct_sources,
             all_sources,
             inputs_of,
+            externals_of,
             schedule,
+            turns,
+            one_pass,
             order,
             probe_reads,
+            direct_sources_and_probes,
+            late_probe_reads,
             probe_inputs,
-            read: vec![Value::Real(0.0); self.connections.len()],
-            set: vec![None; self.connections.len()],
+            read: Store::new(connections),
+            set: Store::new(connections),
+            primed: vec![false; connections],
             external_values: vec![0.0; self.externals.len()],
             row: vec![Value::Real(0.0); width],
             buffers: Buffers::default(),
@@ -665,7 +805,12 @@ impl<'a, S: Simulator> Master<'a, S> {
             observer.advanced(t);
             let last = t >= stop;
             let record = last || k.is_multiple_of(setup.output_every);
-            self.set_externals(t, &mut plan)?;
+            let one_pass = plan.one_pass && setup.algorithm == Algorithm::Sampled;
+            if one_pass {
+                self.compute_externals(t, &mut plan);
+            } else {
+                self.set_externals(t, &mut plan)?;
+            }
             let h = point(k + 1) - t;
             let algorithm = if last && setup.algorithm == Algorithm::GaussSeidel {
                 // no step follows: the inputs at stop are the outputs' fixed point
@@ -675,9 +820,17 @@ impl<'a, S: Simulator> Master<'a, S> {
             };
             let ended = match algorithm {
                 Algorithm::Sampled => {
-                    self.propagate_to_fixed_point(&mut plan)?;
-                    if record {
-                        self.record(t, &mut plan, observer)?;
+                    if one_pass {
+                        self.update_in_one_pass(t, &mut plan, record)?;
+                        if record {
+                            self.read_probes_of(t, &mut plan, ProbeReads::Late)?;
+                            self.emit_row(&mut plan, observer)?;
+                        }
+                    } else {
+                        self.propagate_to_fixed_point(&mut plan)?;
+                        if record {
+                            self.record(t, &mut plan, observer)?;
+                        }
                     }
                     if last {
                         None
@@ -691,7 +844,7 @@ impl<'a, S: Simulator> Master<'a, S> {
                         self.read_probes(t, &mut plan)?;
                     }
                     for r in 0..self.components.len() {
-                        self.write_inputs(r, &mut plan)?;
+                        self.write_inputs(r, &mut plan, false)?;
                     }
                     if record {
                         self.emit_row(&mut plan, observer)?;
@@ -710,7 +863,7 @@ impl<'a, S: Simulator> Master<'a, S> {
                     for i in 0..plan.order.len() {
                         let c = plan.order[i];
                         self.read_groups(&mut plan, Reads::SourcesOf(c))?;
-                        self.write_inputs(c, &mut plan)?;
+                        self.write_inputs(c, &mut plan, false)?;
                         if let Some(end) = self.step_one(c, t, h, observer)? {
                             ended = Some(end);
                             break;
@@ -811,14 +964,20 @@ impl<'a, S: Simulator> Master<'a, S> {
         }
     }
 
+    fn compute_externals(&mut self, t: f64, plan: &mut Plan) {
+        for (value, external) in plan.external_values.iter_mut().zip(&self.externals) {
+            *value = (external.signal)(t);
+        }
+    }
+
+    /// Computes the externals at `t` and sets each with its own call.
     fn set_externals(&mut self, t: f64, plan: &mut Plan) -> Result<(), EngineError> {
-        for i in 0..self.externals.len() {
-            let value = (self.externals[i].signal)(t);
-            let (c, vr) = self.externals[i].to;
+        self.compute_externals(t, plan);
+        for (external, &value) in self.externals.iter().zip(&plan.external_values) {
+            let (c, vr) = external.to;
             let component = &mut self.components[c];
             let r = component.simulator.set_real(&[vr], &[value]);
             call(component, r)?;
-            plan.external_values[i] = value;
         }
         Ok(())
     }
@@ -828,15 +987,24 @@ impl<'a, S: Simulator> Master<'a, S> {
         let groups = match which {
             Reads::AllSources => &plan.all_sources,
             Reads::SourcesOf(r) => &plan.sources_of[r],
+            Reads::FeedthroughSourcesOf(r) => &plan.feedthrough_sources_of[r],
+            Reads::DirectSources => &plan.direct_sources,
         };
         for g in groups {
-            get_group(&mut self.components, g, &mut plan.buffers, &mut plan.read)?;
+            get_call(&mut self.components, g, &mut plan.buffers)?;
+            scatter(g, &mut plan.buffers, &mut plan.read, |_| None, &mut []);
         }
         Ok(())
     }
 
-    /// Sets the receiver's connected inputs whose value changed, one call per type.
-    fn write_inputs(&mut self, receiver: usize, plan: &mut Plan) -> Result<bool, EngineError> {
+    /// Sets the receiver's connected inputs whose value changed, one call per type; with
+    /// `externals`, its externals' values (as computed last) go in the same Real call.
+    fn write_inputs(
+        &mut self,
+        receiver: usize,
+        plan: &mut Plan,
+        externals: bool,
+    ) -> Result<bool, EngineError> {
         let mut any = false;
         for g in &plan.inputs_of[receiver] {
             let b = &mut plan.buffers;
@@ -845,27 +1013,48 @@ impl<'a, S: Simulator> Master<'a, S> {
             b.integers.clear();
             b.booleans.clear();
             b.strings.clear();
+            if externals && g.kind == Kind::Real {
+                for &e in &plan.externals_of[receiver] {
+                    b.value_references.push(self.externals[e].to.1);
+                    b.reals.push(plan.external_values[e]);
+                }
+            }
+            let (read, set) = (&plan.read, &mut plan.set);
             for (&vr, &k) in g.value_references.iter().zip(&g.slots) {
-                let value = &plan.read[k];
-                if plan.set[k].as_ref() == Some(value) {
+                let primed = std::mem::replace(&mut plan.primed[k], true);
+                let changed = match g.kind {
+                    Kind::Real => !primed || set.reals[k] != read.reals[k],
+                    Kind::Integer => !primed || set.integers[k] != read.integers[k],
+                    Kind::Boolean => !primed || set.booleans[k] != read.booleans[k],
+                    Kind::String => !primed || set.strings[k] != read.strings[k],
+                };
+                if !changed {
                     continue;
                 }
+                any = true;
                 b.value_references.push(vr);
-                match value {
-                    Value::Real(x) => b.reals.push(*x),
-                    Value::Integer(i) => b.integers.push(*i),
-                    Value::Boolean(v) => b.booleans.push(*v),
-                    Value::String(s) => b.strings.push(s.clone()),
-                }
-                match &mut plan.set[k] {
-                    Some(old) => old.clone_from(value),
-                    none => *none = Some(value.clone()),
+                match g.kind {
+                    Kind::Real => {
+                        set.reals[k] = read.reals[k];
+                        b.reals.push(read.reals[k]);
+                    }
+                    Kind::Integer => {
+                        set.integers[k] = read.integers[k];
+                        b.integers.push(read.integers[k]);
+                    }
+                    Kind::Boolean => {
+                        set.booleans[k] = read.booleans[k];
+                        b.booleans.push(read.booleans[k]);
+                    }
+                    Kind::String => {
+                        set.strings[k].clone_from(&read.strings[k]);
+                        b.strings.push(read.strings[k].clone());
+                    }
                 }
             }
             if b.value_references.is_empty() {
                 continue;
             }
-            any = true;
             let component = &mut self.components[receiver];
             let sim = &mut component.simulator;
             let vrs = &b.value_references;
@@ -888,7 +1077,7 @@ impl<'a, S: Simulator> Master<'a, S> {
             for i in 0..plan.schedule.len() {
                 let receiver = plan.schedule[i];
                 self.read_groups(plan, Reads::SourcesOf(receiver))?;
-                changed |= self.write_inputs(receiver, plan)?;
+                changed |= self.write_inputs(receiver, plan, false)?;
             }
             if !changed {
                 return Ok(pass);
@@ -897,6 +1086,48 @@ impl<'a, S: Simulator> Master<'a, S> {
         Err(EngineError::AlgebraicLoop {
             passes: MAX_PROPAGATION_PASSES,
         })
+    }
+
+    /// Sampled data when the feedthrough connections form no loop: the same inputs as
+    /// [`Self::propagate_to_fixed_point`] in one pass and fewer calls. Outputs that do not
+    /// feed through depend on no input, so they are read first, all of a component's in one
+    /// call. Then each receiver in [`Self::schedule`] order reads the outputs feeding it
+    /// through, which come from receivers earlier in the order whose inputs are final, and
+    /// gets its connected and external inputs in one call per type. A second pass would
+    /// change nothing.
+    ///
+    /// With `record`, the probes that do not feed through, of components read first, are read
+    /// in the same calls (and the row's time and externals filled in); the others are left
+    /// for [`ProbeReads::Late`].
+    fn update_in_one_pass(
+        &mut self,
+        t: f64,
+        plan: &mut Plan,
+        record: bool,
+    ) -> Result<(), EngineError> {
+        if record {
+            self.fill_row_head(t, plan);
+            let first = 1 + self.externals.len();
+            let connections = self.connections.len();
+            for g in &plan.direct_sources_and_probes {
+                get_call(&mut self.components, g, &mut plan.buffers)?;
+                scatter(
+                    g,
+                    &mut plan.buffers,
+                    &mut plan.read,
+                    |slot| slot.checked_sub(connections).map(|p| first + p),
+                    &mut plan.row,
+                );
+            }
+        } else {
+            self.read_groups(plan, Reads::DirectSources)?;
+        }
+        for i in 0..plan.turns.len() {
+            let receiver = plan.turns[i];
+            self.read_groups(plan, Reads::FeedthroughSourcesOf(receiver))?;
+            self.write_inputs(receiver, plan, true)?;
+        }
+        Ok(())
     }
 
     /// Moves what the simulators logged to the observer (their buffers stay small).
@@ -914,20 +1145,41 @@ impl<'a, S: Simulator> Master<'a, S> {
         }
     }
 
-    /// Fills the row's time, externals and the probes read from their simulators.
-    fn read_probes(&mut self, t: f64, plan: &mut Plan) -> Result<(), EngineError> {
+    /// The row's time and externals.
+    fn fill_row_head(&self, t: f64, plan: &mut Plan) {
         plan.row[0] = Value::Real(t);
         for (cell, value) in plan.row[1..].iter_mut().zip(&plan.external_values) {
             *cell = Value::Real(*value);
         }
+    }
+
+    /// Fills the row's time, externals and the probes read from their simulators.
+    fn read_probes(&mut self, t: f64, plan: &mut Plan) -> Result<(), EngineError> {
+        self.fill_row_head(t, plan);
+        self.read_probes_of(t, plan, ProbeReads::All)
+    }
+
+    /// Reads probes into the row (all, or those left by a one-pass update).
+    fn read_probes_of(
+        &mut self,
+        _t: f64,
+        plan: &mut Plan,
+        which: ProbeReads,
+    ) -> Result<(), EngineError> {
         let first = 1 + self.externals.len();
-        for g in &plan.probe_reads {
-            get_group(
-                &mut self.components,
+        let groups = match which {
+            ProbeReads::All => &plan.probe_reads,
+            ProbeReads::Late => &plan.late_probe_reads,
+        };
+        for g in groups {
+            get_call(&mut self.components, g, &mut plan.buffers)?;
+            scatter(
                 g,
                 &mut plan.buffers,
-                &mut plan.row[first..],
-            )?;
+                &mut plan.read,
+                |probe| Some(first + probe),
+                &mut plan.row,
+            );
         }
         Ok(())
     }
@@ -940,8 +1192,14 @@ impl<'a, S: Simulator> Master<'a, S> {
     ) -> Result<(), EngineError> {
         let first = 1 + self.externals.len();
         for &(probe, connection) in &plan.probe_inputs {
-            if let Some(value) = &plan.set[connection] {
-                plan.row[first + probe].clone_from(value);
+            if plan.primed[connection] {
+                let kind = self.connections[connection].kind;
+                match (&mut plan.row[first + probe], kind) {
+                    (Value::String(cell), Kind::String) => {
+                        cell.clone_from(&plan.set.strings[connection])
+                    }
+                    (cell, kind) => *cell = plan.set.value(kind, connection),
+                }
             }
         }
         observer.row(&plan.row)?;
@@ -960,17 +1218,25 @@ impl<'a, S: Simulator> Master<'a, S> {
 }
 
 #[derive(Clone, Copy)]
+enum ProbeReads {
+    All,
+    /// those a one-pass update did not read
+    Late,
+}
+
+#[derive(Clone, Copy)]
 enum Reads {
     AllSources,
     SourcesOf(usize),
+    FeedthroughSourcesOf(usize),
+    DirectSources,
 }
 
-/// One get call of the group's type into `out[slot]`, every Real checked finite.
-fn get_group<S: Simulator>(
+/// One get call of the group's type into the buffer of that type, every Real checked finite.
+fn get_call<S: Simulator>(
     components: &mut [Component<S>],
     g: &Group,
     b: &mut Buffers,
-    out: &mut [Value],
 ) -> Result<(), EngineError> {
     let component = &mut components[g.component];
     let sim = &mut component.simulator;
@@ -981,32 +1247,23 @@ fn get_group<S: Simulator>(
             b.reals.resize(n, 0.0);
             let r = sim.get_real(vrs, &mut b.reals[..n]);
             call(component, r)?;
-            for ((&slot, &x), &vr) in g.slots.iter().zip(&b.reals).zip(vrs) {
-                if !x.is_finite() {
-                    return Err(EngineError::NonFinite {
-                        component: component.name.clone(),
-                        value_reference: vr,
-                        value: x,
-                    });
-                }
-                out[slot] = Value::Real(x);
+            if let Some((&x, &vr)) = b.reals.iter().zip(vrs).find(|(x, _)| !x.is_finite()) {
+                return Err(EngineError::NonFinite {
+                    component: component.name.clone(),
+                    value_reference: vr,
+                    value: x,
+                });
             }
         }
         Kind::Integer => {
             b.integers.resize(n, 0);
             let r = sim.get_integer(vrs, &mut b.integers[..n]);
             call(component, r)?;
-            for (&slot, &i) in g.slots.iter().zip(&b.integers) {
-                out[slot] = Value::Integer(i);
-            }
         }
         Kind::Boolean => {
             b.booleans.resize(n, false);
             let r = sim.get_boolean(vrs, &mut b.booleans[..n]);
             call(component, r)?;
-            for (&slot, &v) in g.slots.iter().zip(&b.booleans) {
-                out[slot] = Value::Boolean(v);
-            }
         }
         Kind::String => {
             let r = sim.get_string(vrs);
@@ -1020,10 +1277,53 @@ fn get_group<S: Simulator>(
                     )),
                 });
             }
-            for (&slot, s) in g.slots.iter().zip(got) {
-                out[slot] = Value::String(s);
-            }
+            b.strings = got;
         }
     }
     Ok(())
+}
+
+/// Puts the values of a get call where its group's slots say: a slot `to_row` maps is a row
+/// cell, any other a connection of `read`.
+fn scatter(
+    g: &Group,
+    b: &mut Buffers,
+    read: &mut Store,
+    to_row: impl Fn(usize) -> Option<usize>,
+    row: &mut [Value],
+) {
+    match g.kind {
+        Kind::Real => {
+            for (&slot, &x) in g.slots.iter().zip(&b.reals) {
+                match to_row(slot) {
+                    Some(cell) => row[cell] = Value::Real(x),
+                    None => read.reals[slot] = x,
+                }
+            }
+        }
+        Kind::Integer => {
+            for (&slot, &x) in g.slots.iter().zip(&b.integers) {
+                match to_row(slot) {
+                    Some(cell) => row[cell] = Value::Integer(x),
+                    None => read.integers[slot] = x,
+                }
+            }
+        }
+        Kind::Boolean => {
+            for (&slot, &x) in g.slots.iter().zip(&b.booleans) {
+                match to_row(slot) {
+                    Some(cell) => row[cell] = Value::Boolean(x),
+                    None => read.booleans[slot] = x,
+                }
+            }
+        }
+        Kind::String => {
+            for (&slot, x) in g.slots.iter().zip(b.strings.drain(..)) {
+                match to_row(slot) {
+                    Some(cell) => row[cell] = Value::String(x),
+                    None => read.strings[slot] = x,
+                }
+            }
+        }
+    }
 }

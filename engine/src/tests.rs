@@ -11,6 +11,8 @@ type Journal = Rc<RefCell<Vec<String>>>;
 struct Mock {
     name: &'static str,
     input: f64,
+    /// A second Real input (value reference [`W`]), added to the state's rate.
+    input_w: f64,
     state: f64,
     steps: i32,
     count_in: i32,
@@ -25,6 +27,7 @@ struct Mock {
 }
 
 const U: u32 = 0;
+const W: u32 = 1;
 const STATE: u32 = 100;
 const FEEDTHROUGH: u32 = 101;
 /// Integer: steps taken (output) and an Integer input; Boolean: input u > 0 (output, feeds
@@ -41,6 +44,7 @@ impl Mock {
         Mock {
             name,
             input: 0.0,
+            input_w: 0.0,
             state: 0.0,
             steps: 0,
             count_in: 0,
@@ -80,6 +84,7 @@ impl Simulator for Mock {
                 STATE => self.state,
                 FEEDTHROUGH => (self.output)(self.input, self.state),
                 U => self.input,
+                W => self.input_w,
                 other => return Err(CallError::new(format!("no value reference {other}"))),
             };
         }
@@ -88,10 +93,11 @@ impl Simulator for Mock {
     }
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
         for (vr, v) in vrs.iter().zip(values) {
-            if *vr != U {
-                return Err(CallError::new(format!("{vr} is not an input")));
+            match *vr {
+                U => self.input = *v,
+                W => self.input_w = *v,
+                other => return Err(CallError::new(format!("{other} is not an input"))),
             }
-            self.input = *v;
         }
         self.note(format!("set {values:?}"));
         Ok(())
@@ -102,7 +108,7 @@ impl Simulator for Mock {
             return Err(CallError::new(format!("cannot step at {time}")));
         }
         if let Some(end) = self.end_at.filter(|&end| time + step > end) {
-            self.state += self.input * (end - time);
+            self.state += (self.input + self.input_w) * (end - time);
             self.log.push(LogLine {
                 status: Severity::Ok,
                 category: "logEvents".into(),
@@ -110,7 +116,7 @@ impl Simulator for Mock {
             });
             return Ok(StepOutcome::Terminated { time: end });
         }
-        self.state += self.input * step;
+        self.state += (self.input + self.input_w) * step;
         self.steps += 1;
         self.log.push(LogLine {
             status: Severity::Ok,
@@ -209,6 +215,8 @@ fn typed_probe(component: usize, value_reference: u32, kind: Kind, name: &str) -
         value_reference,
         kind,
         name: name.into(),
+        // the mock's state depends on no input; everything else is taken to
+        feedthrough: value_reference != STATE,
     }
 }
 
@@ -261,6 +269,73 @@ fn a_feedthrough_source_gets_its_inputs_before_it_is_read() {
     assert_eq!(results.column("x.u"), Some(vec![3.0, 3.0]));
     assert_eq!(results.column("y.u"), Some(vec![1.5, 1.5]));
     assert!(position(&j, "y set [1.5]") < position(&j, "x set [3.0]"));
+}
+
+#[test]
+fn without_a_feedthrough_loop_the_sampled_scheme_takes_one_pass_and_one_set_per_receiver() {
+    // p: state' = u + w, w = 1 + t external; c.u <- p.state (no feedthrough); p.u <- c.101 =
+    // -2 c.u (feedthrough). By hand: s_(k+1) = s_k + h (-2 s_k + 1 + t_k).
+    let j = Journal::default();
+    let mut m = master(
+        vec![
+            Mock::new("p", |_, s| s, &j),
+            Mock::new("c", |u, _| -2.0 * u, &j),
+        ],
+        vec![
+            link((0, STATE), (1, U), false),
+            link((1, FEEDTHROUGH), (0, U), true),
+        ],
+    );
+    m.externals = vec![External {
+        to: (0, W),
+        signal: Box::new(|t| 1.0 + t),
+        name: "w".into(),
+    }];
+    m.probes = vec![probe(0, STATE, "p.state"), probe(0, U, "p.u")];
+    let h = 0.1;
+    let results = m.run(&setup(1.0, h, Algorithm::Sampled)).expect("runs");
+    let mut s = 0.0;
+    let mut expected = vec![(s, -2.0 * s)];
+    for k in 0..10 {
+        s += h * (-2.0 * s + 1.0 + k as f64 * h);
+        expected.push((s, -2.0 * s));
+    }
+    let states = results.column("p.state").expect("recorded");
+    let inputs = results.column("p.u").expect("recorded");
+    for (k, (&(s, u), (got_s, got_u))) in
+        expected.iter().zip(states.iter().zip(&inputs)).enumerate()
+    {
+        assert!(
+            (s - got_s).abs() < 1e-15 && (u - got_u).abs() < 1e-15,
+            "t_{k}: ({got_s}, {got_u}) against ({s}, {u})"
+        );
+    }
+    // between two steps of p: p's state read once (for c and for the probe, which does not
+    // feed through), c set once, c read once, p's external and connected input set in one
+    // call; then the steps
+    let journal = j.borrow();
+    let steps: Vec<usize> = (0..journal.len())
+        .filter(|&i| journal[i].starts_with("p step"))
+        .collect();
+    for pair in steps.windows(2) {
+        let calls: Vec<&str> = journal[pair[0] + 1..pair[1]]
+            .iter()
+            .map(|e| e.as_str())
+            .filter(|e| !e.starts_with("c step"))
+            .collect();
+        let shapes: Vec<String> = calls
+            .iter()
+            .map(|e| e.split('[').next().unwrap_or("").trim().to_string())
+            .collect();
+        assert_eq!(shapes, ["p get", "c set", "c get", "p set"], "{calls:?}");
+        assert_eq!(calls[0], format!("p get [{STATE}, {STATE}]"));
+        let set_p = calls[3];
+        assert_eq!(
+            set_p.matches(',').count(),
+            1,
+            "w and u in one call: {set_p}"
+        );
+    }
 }
 
 #[test]

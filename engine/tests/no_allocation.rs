@@ -139,6 +139,8 @@ fn allocations_of_a_run(steps: u64, algorithm: Algorithm) -> (u64, u64) {
         value_reference,
         kind,
         name: format!("{component}.{value_reference}"),
+        // outputs 10 (the state) and 20 (steps) depend on no input: read with the sources
+        feedthrough: !matches!(value_reference, 10 | 20),
     };
     let mut master = Master {
         components: (0..2)
@@ -159,6 +161,7 @@ fn allocations_of_a_run(steps: u64, algorithm: Algorithm) -> (u64, u64) {
         }],
         probes: vec![
             probe(1, 10, Kind::Real),
+            probe(0, 20, Kind::Integer),
             probe(1, 0, Kind::Real),
             probe(1, 21, Kind::Integer),
             probe(0, 31, Kind::Boolean),

@@ -24,10 +24,16 @@ impl<M: Model> Snapshot<M> {
     }
 }
 
-pub fn guid_hash(guid: &str) -> u64 {
-    guid.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+/// FNV-1a of the GUID; a `const fn` so that the per-call instance check is a constant.
+pub const fn guid_hash(guid: &str) -> u64 {
+    let bytes = guid.as_bytes();
+    let mut h = 0xcbf2_9ce4_8422_2325_u64;
+    let mut i = 0;
+    while i < bytes.len() {
+        h = (h ^ bytes[i] as u64).wrapping_mul(0x0100_0000_01b3);
+        i += 1;
+    }
+    h
 }
 
 pub fn serialize<M: Model>(snapshot: &Snapshot<M>) -> Result<Vec<u8>, String> {

@@ -4,8 +4,14 @@
 //!
 //! A refused call (illegal in the current state, or bad arguments) answers fmi2Error with a
 //! message and changes nothing, so a master can correct itself; the standard lets a master
-//! only reset or free after fmi2Error, and we stay usable beyond that. A panic inside the
-//! model restores the instance from before the call and moves it to the Error state.
+//! only reset or free after fmi2Error, and we stay usable beyond that. A failed step leaves
+//! the state of its start, which the model promises ([`Model::do_step`]): the layer keeps no
+//! copy. A panic inside the model moves the instance to the Error state, with whatever the
+//! model had changed before it panicked; fmi2Reset starts afresh.
+//!
+//! Outputs are refreshed lazily: a set or a step marks them stale, and the next read (or FMU
+//! state) recomputes them once, so a master that sets several inputs one call at a time, or
+//! sets and steps without reading, pays for one refresh at most.
 
 use crate::fmu_state::{self, Snapshot};
 use crate::state_machine::{allowed, allowed_states, Call, FmiState};
@@ -66,6 +72,8 @@ pub struct Instance<M: Model> {
     sink: Box<dyn LogSink>,
     category_enabled: Vec<bool>,
     pub(crate) core: Core<M>,
+    /// Inputs were set or the state advanced since the outputs were last computed.
+    outputs_stale: bool,
     states: HashMap<StateHandle, Box<Snapshot<M>>>,
 }
 
@@ -126,6 +134,7 @@ impl<M: Model> Instance<M> {
             sink,
             category_enabled: vec![logging_on; M::LOG_CATEGORIES.len()],
             core: Core::fresh(),
+            outputs_stale: false,
             states: HashMap::new(),
         })
     }
@@ -283,6 +292,7 @@ impl<M: Model> Instance<M> {
         let (mut core, status) = self.initialized_copy(true)?;
         core.fsm = FmiState::StepComplete;
         self.core = core;
+        self.outputs_stale = false;
         Ok(status)
     }
 
@@ -295,6 +305,7 @@ impl<M: Model> Instance<M> {
     pub fn reset(&mut self) -> CallResult<Status> {
         self.require(Call::Reset)?;
         self.core = Core::fresh();
+        self.outputs_stale = false;
         Ok(Status::Ok)
     }
 
@@ -310,13 +321,22 @@ impl<M: Model> Instance<M> {
             .find(|v| v.value_reference == vr && v.kind == kind)
     }
 
+    /// Recomputes the outputs if a set or a step made them stale.
+    fn refresh_outputs(&mut self) {
+        if self.outputs_stale {
+            self.core.model.update_outputs(&mut self.core.vars);
+            self.outputs_stale = false;
+        }
+    }
+
     /// The variables a get reads: in initialisation mode those of the initial state.
-    fn readable<R>(&self, f: impl FnOnce(&M::Variables) -> CallResult<R>) -> CallResult<R> {
+    fn readable<R>(&mut self, f: impl FnOnce(&M::Variables) -> CallResult<R>) -> CallResult<R> {
         self.require(Call::GetValues)?;
         if self.core.fsm == FmiState::InitializationMode {
             let initialized = self.initialized_copy(false)?.0;
             f(&initialized.vars)
         } else {
+            self.refresh_outputs();
             f(&self.core.vars)
         }
     }
@@ -325,7 +345,7 @@ impl<M: Model> Instance<M> {
     /// outputs are those of the initial state. On a refusal `out` may be partly written, which
     /// FMI 2.0 allows for a call that returns fmi2Error; the instance is unchanged.
     pub fn get_into<T>(
-        &self,
+        &mut self,
         kind: ValueKind,
         vrs: &[u32],
         out: &mut [T],
@@ -341,7 +361,7 @@ impl<M: Model> Instance<M> {
 
     /// Reads values. In initialisation mode the outputs are those of the initial state.
     pub fn get<T>(
-        &self,
+        &mut self,
         kind: ValueKind,
         vrs: &[u32],
         mut read: impl FnMut(&M::Variables, u32) -> Option<T>,
@@ -395,9 +415,8 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        if self.core.fsm == FmiState::StepComplete {
-            self.core.model.update_outputs(&mut self.core.vars);
-        }
+        // recomputed at the next read; before initialisation ends, reads compute a preview
+        self.outputs_stale |= self.core.fsm == FmiState::StepComplete;
         Ok(Status::Ok)
     }
 
@@ -518,24 +537,29 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        let mut next = self.core.clone();
+        // No copy of the state: a model's failed step changes nothing (Model::do_step).
         let mut log = ModelLog::default();
-        let derivatives = std::mem::take(&mut next.input_derivatives);
+        let derivatives = std::mem::take(&mut self.core.input_derivatives);
         let step = Step {
             time,
             size,
             input_derivatives: &derivatives,
         };
-        let result = next.model.do_step(&mut next.vars, &step, &mut log);
+        let result = self
+            .core
+            .model
+            .do_step(&mut self.core.vars, &step, &mut log);
         let status = self.deliver(&mut log);
         match result {
             Ok(()) => {
-                next.time = time + size;
-                next.last_successful_time = next.time;
-                self.core = next;
+                self.core.time = time + size;
+                self.core.last_successful_time = self.core.time;
+                self.outputs_stale = true;
                 Ok(status)
             }
             Err(failure) => {
+                // the derivatives were set for this step, which a master may retry
+                self.core.input_derivatives = derivatives;
                 self.core.fsm = FmiState::StepFailed;
                 self.core.last_successful_time = time;
                 Err(Refusal {
@@ -578,6 +602,8 @@ impl<M: Model> Instance<M> {
     /// fmi2GetFMUstate: a new handle, or the given one updated.
     pub fn get_fmu_state(&mut self, existing: Option<StateHandle>) -> CallResult<StateHandle> {
         self.require(Call::GetFmuState)?;
+        // a state holds fresh outputs, so that restoring one needs no refresh
+        self.refresh_outputs();
         let snapshot = Snapshot::of(&self.core);
         self.place(existing, snapshot, "fmi2GetFMUstate")
     }
@@ -614,6 +640,7 @@ impl<M: Model> Instance<M> {
         self.require(Call::SetFmuState)?;
         let snapshot = self.known(handle)?;
         self.core = snapshot.core.clone();
+        self.outputs_stale = false;
         Ok(Status::Ok)
     }
 

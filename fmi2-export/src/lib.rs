@@ -126,8 +126,8 @@ impl ModelLog {
     }
 }
 
-/// A step the model could not complete; the layer restores the state from before the step
-/// and answers fmi2Discard.
+/// A step the model could not complete (leaving its state as it was before the step); the
+/// layer answers fmi2Discard.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepFailure {
     pub message: String,
@@ -157,11 +157,18 @@ pub trait Model: Clone + Send + Serialize + DeserializeOwned + 'static {
         log: &mut ModelLog,
     ) -> Result<(), String>;
 
-    /// Recomputes the outputs from the current state and inputs (after inputs changed at a
-    /// communication point).
-    fn update_outputs(&self, vars: &mut Self::Variables);
+    /// Recomputes the outputs from the current state and inputs. The layer calls it before
+    /// outputs are read after inputs were set or the state advanced, once however many sets
+    /// came before; `&mut self` lets a model keep what it computed for its next step.
+    fn update_outputs(&mut self, vars: &mut Self::Variables);
 
-    /// Advances from `step.time` to `step.time + step.size` and leaves the outputs at the end.
+    /// Advances from `step.time` to `step.time + step.size`. The outputs need not be
+    /// updated: the layer calls [`Model::update_outputs`] before they are next read, and
+    /// `do_step` reads only inputs and parameters.
+    ///
+    /// On `Err` the model and `vars` must be as they were before the call: the layer answers
+    /// fmi2Discard and promises the state of the step's start, and keeps no copy of its own
+    /// (a copy per step cost the master a tenth of its time).
     fn do_step(
         &mut self,
         vars: &mut Self::Variables,

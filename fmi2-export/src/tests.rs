@@ -121,7 +121,7 @@ impl Model for Integrator {
         self.update_outputs(vars);
         Ok(())
     }
-    fn update_outputs(&self, vars: &mut Vars) {
+    fn update_outputs(&mut self, vars: &mut Vars) {
         vars.output = self.x;
     }
     fn do_step(
@@ -132,14 +132,14 @@ impl Model for Integrator {
     ) -> Result<(), StepFailure> {
         // x' = u(t) with u(t) = u + u' (t - t0): exact for a linear input.
         let slope = step.input_derivatives.get(0);
-        self.x += vars.input * step.size + 0.5 * slope * step.size * step.size;
+        let x = self.x + vars.input * step.size + 0.5 * slope * step.size * step.size;
         match vars.mode {
             1 => Err(StepFailure {
                 message: "asked to fail".into(),
             }),
             2 => panic!("asked to panic"),
             _ => {
-                self.update_outputs(vars);
+                self.x = x;
                 Ok(())
             }
         }
@@ -167,7 +167,7 @@ fn stepping() -> (Instance<Integrator>, Collect) {
     (i, log)
 }
 
-fn output(i: &Instance<Integrator>) -> f64 {
+fn output(i: &mut Instance<Integrator>) -> f64 {
     i.get(ValueKind::Real, &[1], |v, r| v.get_real(r)).unwrap()[0]
 }
 
@@ -176,7 +176,7 @@ fn a_failed_step_is_discarded_keeps_the_state_and_allows_what_the_standard_allow
     let (mut i, log) = stepping();
     i.set(ValueKind::Real, &[0], &[Value::Real(2.0)]).unwrap();
     i.do_step(0.0, 0.5).unwrap();
-    assert_eq!(output(&i), 1.0);
+    assert_eq!(output(&mut i), 1.0);
     i.set(ValueKind::Integer, &[2], &[Value::Integer(1)])
         .unwrap();
     let refusal = i.do_step(0.5, 0.5).unwrap_err();
@@ -184,7 +184,7 @@ fn a_failed_step_is_discarded_keeps_the_state_and_allows_what_the_standard_allow
     assert_eq!(i.state(), FmiState::StepFailed);
     assert_eq!(i.last_successful_time().unwrap(), 0.5);
     assert_eq!(
-        output(&i),
+        output(&mut i),
         1.0,
         "the failed step must not leave partial results"
     );
@@ -211,7 +211,7 @@ fn a_failed_step_is_discarded_keeps_the_state_and_allows_what_the_standard_allow
 }
 
 #[test]
-fn a_panic_in_the_model_becomes_the_error_state_without_losing_the_state() {
+fn a_panic_in_the_model_becomes_the_error_state() {
     let (mut i, log) = stepping();
     i.set(ValueKind::Real, &[0], &[Value::Real(1.0)]).unwrap();
     i.do_step(0.0, 1.0).unwrap();
@@ -225,9 +225,13 @@ fn a_panic_in_the_model_becomes_the_error_state_without_losing_the_state() {
     // What the C entry does on a panic:
     i.fail("internal fault");
     assert_eq!(i.state(), FmiState::Error);
-    assert_eq!(i.time(), 1.0, "the step that panicked left no trace");
     assert_eq!(
-        output(&i),
+        i.time(),
+        1.0,
+        "the step that panicked did not advance the time"
+    );
+    assert_eq!(
+        output(&mut i),
         1.0,
         "values are still readable in the Error state"
     );
@@ -254,10 +258,10 @@ fn linear_input_derivatives_are_used_for_one_step() {
     i.set_real_input_derivatives(&[0], &[1], &[2.0]).unwrap();
     i.do_step(0.0, 1.0).unwrap();
     // integral of 1 + 2 t over [0, 1] = 2
-    assert_eq!(output(&i), 2.0);
+    assert_eq!(output(&mut i), 2.0);
     i.do_step(1.0, 1.0).unwrap();
     assert_eq!(
-        output(&i),
+        output(&mut i),
         3.0,
         "the derivative applies to the step it was set for"
     );

@@ -112,7 +112,12 @@ impl Simulator for Slave {
     }
 
     fn take_log(&mut self) -> Vec<LogLine> {
-        Slave::take_log(self)
+        let records = Slave::take_log(self);
+        if records.is_empty() {
+            // the usual case at a communication point: nothing to convert
+            return Vec::new();
+        }
+        records
             .into_iter()
             .map(|r| LogLine {
                 status: r.status,

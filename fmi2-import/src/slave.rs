@@ -3,6 +3,7 @@
 use super::{Functions, ImportError, Status};
 use fmi2_sys::*;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// A message an FMU sent to its logger.
@@ -36,6 +37,9 @@ unsafe extern "C" {
 
 struct LogBuffer {
     records: Mutex<Vec<LogRecord>>,
+    /// Set after a record is pushed: a master collecting the log at every communication
+    /// point finds it empty without taking the lock.
+    pending: AtomicBool,
     echo: bool,
 }
 
@@ -75,6 +79,7 @@ unsafe extern "C" fn collect(
         }
         if let Ok(mut records) = buffer.records.lock() {
             records.push(record);
+            buffer.pending.store(true, Ordering::Release);
         }
     });
 }
@@ -105,6 +110,7 @@ impl Slave {
     ) -> Result<Self, ImportError> {
         let log = Box::new(LogBuffer {
             records: Mutex::new(Vec::new()),
+            pending: AtomicBool::new(false),
             echo: std::env::var_os("SUSPENSION_ECHO_FMU_LOG").is_some(),
         });
         let mut environment = Box::new(ShimEnvironment {
@@ -166,6 +172,9 @@ impl Slave {
 
     /// Messages the FMU logged so far, oldest first; they are removed from the buffer.
     pub fn take_log(&self) -> Vec<LogRecord> {
+        if !self.log.pending.swap(false, Ordering::Acquire) {
+            return Vec::new();
+        }
         self.log
             .records
             .lock()

@@ -32,9 +32,51 @@ pub struct FuzzySmc {
     controller: Option<Controller>,
     internal: Internal,
     inputs_clamped: bool,
+    /// The command of the last output refresh and what it was computed from: the step that
+    /// follows at the same point starts from it instead of evaluating the law again.
+    #[serde(skip)]
+    evaluated: Option<Evaluated>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Evaluated {
+    x: Measurement,
+    internal: Internal,
+    command: Command,
+}
+
+/// Bit for bit (0.0 and -0.0 differ, NaN never matches): a reused command is exactly the one
+/// an evaluation would give.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+impl Evaluated {
+    fn matches(&self, x: &Measurement, internal: &Internal) -> bool {
+        let m = |x: &Measurement| {
+            [
+                x.body_position,
+                x.wheel_position,
+                x.body_velocity,
+                x.wheel_velocity,
+                x.pressure,
+                x.spool_position,
+            ]
+        };
+        let i = |i: &Internal| [i.filtered_command, i.estimate];
+        same_bits(&m(&self.x), &m(x)) && same_bits(&i(&self.internal), &i(internal))
+    }
 }
 
 impl FuzzySmc {
+    /// The law at (x, internal), reusing the last refresh's when it was computed there.
+    fn command(&self, controller: &Controller, x: &Measurement) -> Command {
+        match &self.evaluated {
+            Some(e) if e.matches(x, &self.internal) => e.command,
+            _ => controller.evaluate(x, &self.internal),
+        }
+    }
+
     pub fn controller(&self) -> Option<&Controller> {
         self.controller.as_ref()
     }
@@ -310,6 +352,7 @@ impl Model for FuzzySmc {
                 estimate: 1.0,
             },
             inputs_clamped: false,
+            evaluated: None,
         }
     }
 
@@ -361,23 +404,29 @@ impl Model for FuzzySmc {
             estimate: p.adaptation_initial_estimate,
         };
         self.controller = Some(controller);
+        self.evaluated = None;
         self.inputs_clamped = false;
         self.update_outputs(vars);
         Ok(())
     }
 
-    fn update_outputs(&self, vars: &mut Variables) {
+    fn update_outputs(&mut self, vars: &mut Variables) {
         let Some(controller) = &self.controller else {
             return;
         };
         let (x, _) = measurement(&vars.inputs);
-        let command = controller.evaluate(&x, &self.internal);
+        let command = self.command(controller, &x);
         publish(
             &mut vars.outputs,
             &command,
             &self.internal,
             controller.nominal.area,
         );
+        self.evaluated = Some(Evaluated {
+            x,
+            internal: self.internal,
+            command,
+        });
     }
 
     fn do_step(
@@ -406,9 +455,8 @@ impl Model for FuzzySmc {
             }
             self.inputs_clamped = clamped;
         }
-        let command = controller.evaluate(&x, &self.internal);
+        let command = self.command(controller, &x);
         self.internal = controller.advance(&x, &self.internal, &command, step.size);
-        self.update_outputs(vars);
         Ok(())
     }
 }

@@ -81,7 +81,7 @@ impl Model for RunningMeasures {
         Ok(())
     }
 
-    fn update_outputs(&self, vars: &mut Variables) {
+    fn update_outputs(&mut self, vars: &mut Variables) {
         let m = self.current(vars);
         let o = &mut vars.outputs;
         o.rms_body_acceleration = m.rms_body_acceleration();
@@ -143,7 +143,6 @@ impl Model for RunningMeasures {
         self.at_start = false;
         self.wk_state = next;
         self.held_step = Some(held);
-        self.update_outputs(vars);
         Ok(())
     }
 }

@@ -43,10 +43,14 @@ const MAX_SHRINK: f64 = 0.2;
 
 /// The right-hand side split as the integrator needs it.
 pub trait SqrtDampedSystem {
+    /// What the right-hand side needs of the time (the inputs at t): computed once per stage
+    /// and shared by the stage's Newton iterations, which all evaluate at the stage's time.
+    type AtTime: Copy;
+    fn at(&self, t: f64) -> Self::AtTime;
     /// dx/dt.
-    fn rhs(&self, t: f64, x: &State) -> State;
+    fn rhs(&self, at: &Self::AtTime, x: &State) -> State;
     /// d(dx/dt)/dx without the square-root damper.
-    fn jacobian_smooth(&self, t: f64, x: &State) -> Jacobian;
+    fn jacobian_smooth(&self, at: &Self::AtTime, x: &State) -> Jacobian;
     /// d(dx/dt)/dz, where the damper term is linear in z = sqrt(|dv|) sgn(dv).
     fn sqrt_direction(&self) -> State;
 }
@@ -252,7 +256,7 @@ fn newton_to_state(z: f64) -> Jacobian {
 /// df/dw is the smooth Jacobian times dY/dw plus the damper's direction in the z column.
 fn newton_matrix_in_z<S: SqrtDampedSystem>(
     system: &S,
-    t: f64,
+    at: &S::AtTime,
     y: &State,
     z: f64,
     hg: f64,
@@ -261,7 +265,7 @@ fn newton_matrix_in_z<S: SqrtDampedSystem>(
     let direction = system.sqrt_direction();
     // df/dY dY/dw by the structure of dY/dw: column x3 gains column x4, column x4 is scaled
     // by 2|z| (the same numbers as the full product, whose other terms are exact zeros).
-    let mut df_dw = system.jacobian_smooth(t, y);
+    let mut df_dw = system.jacobian_smooth(at, y);
     let wheel = df_dw.column(WHEEL_VELOCITY).into_owned();
     let body = df_dw.column(BODY_VELOCITY) + wheel;
     df_dw.set_column(BODY_VELOCITY, &body);
@@ -395,10 +399,12 @@ impl Sdirk3 {
         // The three stages share h gamma: one Newton matrix, at the step's start, serves them
         // all (simplified Newton); a stage it does not solve falls back to the full iteration.
         let z = to_newton(x)[WHEEL_VELOCITY];
-        let fresh = Lu5::factor(&newton_matrix_in_z(system, t, x, z, hg)).map(|lu| NewtonMatrix {
-            hg,
-            z,
-            inverse: lu.inverse(),
+        let fresh = Lu5::factor(&newton_matrix_in_z(system, &system.at(t), x, z, hg)).map(|lu| {
+            NewtonMatrix {
+                hg,
+                z,
+                inverse: lu.inverse(),
+            }
         });
         let mut rate = 0.0;
         let result = self.attempt_with(system, t, x, h, tol, fresh.as_ref(), true, &mut rate);
@@ -456,10 +462,15 @@ impl Sdirk3 {
     }
 
     /// The Jacobian with the damper's slope, bounded for the error filter only.
-    fn full_jacobian<S: SqrtDampedSystem>(&self, system: &S, t: f64, x: &State) -> Jacobian {
+    fn full_jacobian<S: SqrtDampedSystem>(
+        &self,
+        system: &S,
+        at: &S::AtTime,
+        x: &State,
+    ) -> Jacobian {
         let dv = (x[WHEEL_VELOCITY] - x[BODY_VELOCITY]).abs().max(1e-12);
         let slope = 0.5 / dv.sqrt();
-        let mut j = system.jacobian_smooth(t, x);
+        let mut j = system.jacobian_smooth(at, x);
         let direction = system.sqrt_direction();
         for row in 0..5 {
             j[(row, WHEEL_VELOCITY)] += direction[row] * slope;
@@ -485,8 +496,9 @@ impl Sdirk3 {
         full_newton: bool,
         rate: &mut f64,
     ) -> Option<State> {
+        let at = system.at(t);
         lu.and_then(|inverse| {
-            self.simplified_newton(system, inverse, t, base, guess, hg, weight, rate)
+            self.simplified_newton(system, inverse, &at, base, guess, hg, weight, rate)
         })
         .or_else(|| {
             // the step's matrix is no longer fit to keep
@@ -496,7 +508,7 @@ impl Sdirk3 {
             }
             [true, false]
                 .into_iter()
-                .find_map(|in_z| self.newton(system, t, base, guess, hg, weight, in_z))
+                .find_map(|in_z| self.newton(system, &at, base, guess, hg, weight, in_z))
         })
     }
 
@@ -507,7 +519,7 @@ impl Sdirk3 {
         &mut self,
         system: &S,
         inverse: &Jacobian,
-        t: f64,
+        at: &S::AtTime,
         base: &State,
         guess: &State,
         hg: f64,
@@ -517,7 +529,7 @@ impl Sdirk3 {
         let mut w = to_newton(guess);
         let mut y = *guess;
         self.statistics.rhs_evaluations += 1;
-        let mut r = y - base - system.rhs(t, &y) * hg;
+        let mut r = y - base - system.rhs(at, &y) * hg;
         let mut previous_change = f64::INFINITY;
         for _ in 0..MAX_SIMPLIFIED_ITERATIONS {
             let delta = -(inverse * r);
@@ -545,7 +557,7 @@ impl Sdirk3 {
                 return None;
             }
             self.statistics.rhs_evaluations += 1;
-            r = y - base - system.rhs(t, &y) * hg;
+            r = y - base - system.rhs(at, &y) * hg;
             if change <= NEWTON_CONVERGED_SUM_SQ
                 && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
             {
@@ -560,7 +572,7 @@ impl Sdirk3 {
     fn newton<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
-        t: f64,
+        at: &S::AtTime,
         base: &State,
         guess: &State,
         hg: f64,
@@ -572,14 +584,14 @@ impl Sdirk3 {
         let mut y = forward(&w);
         let residual = |y: &State, s: &mut Self| {
             s.statistics.rhs_evaluations += 1;
-            y - base - system.rhs(t, y) * hg
+            y - base - system.rhs(at, y) * hg
         };
         let mut r = residual(&y, self);
         for _ in 0..MAX_NEWTON_ITERATIONS {
             let newton_matrix = if in_z {
-                newton_matrix_in_z(system, t, &y, w[WHEEL_VELOCITY], hg)
+                newton_matrix_in_z(system, at, &y, w[WHEEL_VELOCITY], hg)
             } else {
-                Jacobian::identity() - self.full_jacobian(system, t, &y) * hg
+                Jacobian::identity() - self.full_jacobian(system, at, &y) * hg
             };
             let delta = Lu5::factor(&newton_matrix)?.solve(&(-r));
             if !delta.iter().all(|v| v.is_finite()) {

@@ -51,15 +51,29 @@ impl StepSystem {
     }
 }
 
+/// The inputs at one time of a step: the spool position and the road elevation.
+#[derive(Clone, Copy)]
+struct InputsAt {
+    spool: f64,
+    road: f64,
+}
+
 impl SqrtDampedSystem for StepSystem {
-    fn rhs(&self, t: f64, x: &State) -> State {
-        self.physics
-            .derivatives(x, self.spool_at(t), self.drive.road_at(t))
+    type AtTime = InputsAt;
+
+    fn at(&self, t: f64) -> InputsAt {
+        InputsAt {
+            spool: self.spool_at(t),
+            road: self.drive.road_at(t),
+        }
     }
 
-    fn jacobian_smooth(&self, t: f64, x: &State) -> Jacobian {
-        self.physics
-            .jacobian_smooth(x, self.spool_at(t), self.drive.road_at(t))
+    fn rhs(&self, at: &InputsAt, x: &State) -> State {
+        self.physics.derivatives(x, at.spool, at.road)
+    }
+
+    fn jacobian_smooth(&self, at: &InputsAt, x: &State) -> Jacobian {
+        self.physics.jacobian_smooth(x, at.spool, at.road)
     }
 
     fn sqrt_direction(&self) -> State {
@@ -241,7 +255,7 @@ impl Model for QuarterCar {
         Ok(())
     }
 
-    fn update_outputs(&self, vars: &mut Variables) {
+    fn update_outputs(&mut self, vars: &mut Variables) {
         let physics = Physics::new(&vars.parameters);
         let x = &self.state;
         let o = &mut vars.outputs;
@@ -279,13 +293,15 @@ impl Model for QuarterCar {
             spool_start: self.spool,
         };
         let end = step.time + step.size;
-        self.state = self
-            .integrator
+        // on a copy of the integrator (its step size and Newton matrix), so that a failed
+        // step changes nothing
+        let mut integrator = self.integrator.clone();
+        self.state = integrator
             .integrate(&system, step.time, &self.state, end, &self.tolerances)
             .map_err(|message| StepFailure { message })?;
+        self.integrator = integrator;
         self.spool = system.spool_at(end);
         self.report_limits(&physics, end, system.drive.road_at(end), log);
-        self.update_outputs(vars);
         Ok(())
     }
 }

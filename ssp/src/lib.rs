@@ -667,6 +667,10 @@ impl LoadedSystem {
                         value_reference: source.1,
                         kind: source.2,
                         name: c.end_connector.clone(),
+                        feedthrough: feeds_through(
+                            &self.components[source.0].1,
+                            &c.start_connector,
+                        ),
                     });
                 }
                 (None, None) => {
@@ -692,6 +696,7 @@ impl LoadedSystem {
                         value_reference,
                         kind,
                         name: format!("{}:{}", element.name, c.name),
+                        feedthrough: feeds_through(&self.components[component].1, &c.name),
                     });
                 }
             }
