@@ -152,11 +152,18 @@ impl cosim::Observer for Rms {
     fn log(&mut self, _: cosim::LogEntry) {}
 }
 
-/// (loading and instantiating [s], the run's loop [s], RMS body acceleration)
-fn master(scenario: &Scenario) -> (f64, f64, f64) {
+/// (loading and instantiating [s], the run's loop [s], RMS body acceleration). Recording
+/// only body.acceleration, as the direct path, unless `every_column` (the run's recording:
+/// the measures' inputs besides).
+fn master(scenario: &Scenario, every_column: bool) -> (f64, f64, f64) {
     let started = Instant::now();
     let (mut master, setup) =
         active_suspension::system::assemble(scenario, true).expect("the master assembles");
+    if !every_column {
+        master
+            .probes
+            .retain(|p| p.name == "plant:body.acceleration");
+    }
     let assembled = started.elapsed().as_secs_f64();
     let mut rms = Rms {
         column: 0,
@@ -216,7 +223,8 @@ fn main() {
     }
     if std::env::args().any(|a| a == "master") {
         // one master run alone, for a profiler (valgrind --tool=callgrind)
-        let (assemble_s, master_s, master_rms) = master(&scenario);
+        let every_column = std::env::args().any(|a| a == "every-column");
+        let (assemble_s, master_s, master_rms) = master(&scenario, every_column);
         println!(
             "Rust master: {:.2} us / step, loading {:.2} ms, RMS acc {master_rms:.5}",
             master_s / steps * 1e6,
@@ -238,13 +246,16 @@ fn main() {
     // interleaved repeats, best of each: the two share the machine's noise
     let mut d = Vec::new();
     let mut m = Vec::new();
+    let mut all = Vec::new();
     for _ in 0..REPEATS {
         d.push(direct(stop, h));
-        m.push(master(&scenario));
+        m.push(master(&scenario, false));
+        all.push(master(&scenario, true));
     }
     let (direct_s, direct_rms) = best(d.into_iter());
     let assemble_s = m.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
     let (master_s, master_rms) = best(m.iter().map(|r| (r.1, r.2)));
+    let (recording_s, recording_rms) = best(all.iter().map(|r| (r.1, r.2)));
     println!("paper-bump closed loop, {stop} s at {h} s ({steps} communication steps), best of {REPEATS}");
     println!(
         "{:<34} {:>10} {:>12} {:>14} {:>10}",
@@ -253,6 +264,7 @@ fn main() {
     for (label, s, rms) in [
         ("direct in-process (no FMI)", direct_s, direct_rms),
         ("Rust master (FMUs via C ABI)", master_s, master_rms),
+        ("  recording what a run records", recording_s, recording_rms),
     ] {
         println!(
             "{label:<34} {s:>10.4} {:>12.2} {:>14.1} {rms:>10.5}",
@@ -264,8 +276,12 @@ fn main() {
         "master: loading and instantiating both FMUs {:.2} ms, apart from its loop above",
         assemble_s * 1e3
     );
-    println!("master / direct = {:.3}", master_s / direct_s);
+    println!(
+        "master / direct = {:.3} ({:.3} recording a run's columns)",
+        master_s / direct_s,
+        recording_s / direct_s
+    );
     let (error, measures) = direct_accuracy(stop, h);
     println!("direct path: max |x1 - x1(rtol 1e-10)| = {error:.2e} m");
-    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"assemble_s\": {assemble_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
+    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"recording_s\": {recording_s}, \"assemble_s\": {assemble_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
 }

@@ -11,9 +11,15 @@
 //! bit for bit. The bounds are those of issue 15: 1e-6 m is the default tolerance's error
 //! against an rtol 1e-10 run (docs/integrator.md), 1e-4 relative is ten times below what a
 //! report prints.
+//!
+//! A measure further than 1e-4 from the earlier run passes only if it is closer than the
+//! earlier value to the same run at the plant's tightest tolerance (rtol 1e-10): the earlier
+//! run, not this one, was the less accurate. The paper preset's chattering current makes
+//! two such: its final adaptation estimate (1.8e-4 from the tight run in the fixture, 2.1e-5
+//! now) and its peak valve current (7.3e-4 then, 1.1e-4 now).
 
 use active_suspension::measures::Measures;
-use active_suspension::scenario::{self, Scenario};
+use active_suspension::scenario::{self, ParameterValue, Scenario};
 use active_suspension::studies::{with_preset, with_tyre_lift_off, PRESET_TUNED};
 use active_suspension::system::run_scenario;
 use cosim::Results;
@@ -37,6 +43,18 @@ fn scenario_of(name: &str) -> Scenario {
     } else {
         with_preset(&linear, PRESET_TUNED)
     }
+}
+
+/// The plant's tightest `integrator_tolerance`.
+const REFERENCE_TOLERANCE: f64 = 1e-10;
+
+fn at_reference_tolerance(s: &Scenario) -> Scenario {
+    let mut tight = s.clone();
+    tight.parameters.plant.insert(
+        "integrator_tolerance".into(),
+        ParameterValue::Real(REFERENCE_TOLERANCE),
+    );
+    tight
 }
 
 fn body_position(results: &Results) -> Vec<f64> {
@@ -100,14 +118,26 @@ fn the_linear_tyre_with_tuned_reproduces_the_earlier_runs() {
                     continue;
                 };
                 let relative = if a == b { 0.0 } else { (a - b).abs() / b.abs() };
+                if relative > MEASURE_BOUND {
+                    let tight = run_scenario(&at_reference_tolerance(&s), active)
+                        .unwrap_or_else(|f| panic!("{name} at rtol {REFERENCE_TOLERANCE:e}: {f}"));
+                    let reference = measures(&tight)[label].as_f64().expect("numeric");
+                    let (now_off, then_off) = ((a - reference).abs(), (b - reference).abs());
+                    assert!(
+                        now_off < then_off,
+                        "{name} {kind}: {label} is {a}, was {b} ({relative:.1e} relative); at rtol {REFERENCE_TOLERANCE:e} it is {reference}"
+                    );
+                    println!(
+                        "{name} {kind} {label}: {relative:.1e} from the earlier run, which was {:.1e} from the rtol {REFERENCE_TOLERANCE:e} run; now {:.1e}",
+                        then_off / reference.abs(),
+                        now_off / reference.abs()
+                    );
+                    continue;
+                }
                 if relative > worst_measure {
                     worst_measure = relative;
                     worst_label = format!("{name} {kind} {label}");
                 }
-                assert!(
-                    relative <= MEASURE_BOUND,
-                    "{name} {kind}: {label} is {a}, was {b} ({relative:.1e} relative)"
-                );
             }
         }
     }

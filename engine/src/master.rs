@@ -1008,53 +1008,41 @@ impl<'a, S: Simulator> Master<'a, S> {
         let mut any = false;
         for g in &plan.inputs_of[receiver] {
             let b = &mut plan.buffers;
-            b.value_references.clear();
-            b.reals.clear();
-            b.integers.clear();
-            b.booleans.clear();
-            b.strings.clear();
-            if externals && g.kind == Kind::Real {
-                for &e in &plan.externals_of[receiver] {
-                    b.value_references.push(self.externals[e].to.1);
-                    b.reals.push(plan.external_values[e]);
+            let (read, set, primed) = (&plan.read, &mut plan.set, &mut plan.primed);
+            let vrs = &mut b.value_references;
+            vrs.clear();
+            match g.kind {
+                Kind::Real => {
+                    b.reals.clear();
+                    if externals {
+                        for &e in &plan.externals_of[receiver] {
+                            vrs.push(self.externals[e].to.1);
+                            b.reals.push(plan.external_values[e]);
+                        }
+                    }
+                    let (from, to) = (&read.reals, &mut set.reals);
+                    changed_values(g, from, to, primed, vrs, &mut b.reals);
                 }
-            }
-            let (read, set) = (&plan.read, &mut plan.set);
-            for (&vr, &k) in g.value_references.iter().zip(&g.slots) {
-                let primed = std::mem::replace(&mut plan.primed[k], true);
-                let changed = match g.kind {
-                    Kind::Real => !primed || set.reals[k] != read.reals[k],
-                    Kind::Integer => !primed || set.integers[k] != read.integers[k],
-                    Kind::Boolean => !primed || set.booleans[k] != read.booleans[k],
-                    Kind::String => !primed || set.strings[k] != read.strings[k],
-                };
-                if !changed {
-                    continue;
+                Kind::Integer => {
+                    b.integers.clear();
+                    let (from, to) = (&read.integers, &mut set.integers);
+                    changed_values(g, from, to, primed, vrs, &mut b.integers);
                 }
-                any = true;
-                b.value_references.push(vr);
-                match g.kind {
-                    Kind::Real => {
-                        set.reals[k] = read.reals[k];
-                        b.reals.push(read.reals[k]);
-                    }
-                    Kind::Integer => {
-                        set.integers[k] = read.integers[k];
-                        b.integers.push(read.integers[k]);
-                    }
-                    Kind::Boolean => {
-                        set.booleans[k] = read.booleans[k];
-                        b.booleans.push(read.booleans[k]);
-                    }
-                    Kind::String => {
-                        set.strings[k].clone_from(&read.strings[k]);
-                        b.strings.push(read.strings[k].clone());
-                    }
+                Kind::Boolean => {
+                    b.booleans.clear();
+                    let (from, to) = (&read.booleans, &mut set.booleans);
+                    changed_values(g, from, to, primed, vrs, &mut b.booleans);
+                }
+                Kind::String => {
+                    b.strings.clear();
+                    let (from, to) = (&read.strings, &mut set.strings);
+                    changed_values(g, from, to, primed, vrs, &mut b.strings);
                 }
             }
             if b.value_references.is_empty() {
                 continue;
             }
+            any = true;
             let component = &mut self.components[receiver];
             let sim = &mut component.simulator;
             let vrs = &b.value_references;
@@ -1230,6 +1218,26 @@ enum Reads {
     SourcesOf(usize),
     FeedthroughSourcesOf(usize),
     DirectSources,
+}
+
+/// Appends to `vrs` and `out` the group's connections whose value in `read` differs from the
+/// one last set in `set` (or that were never set), and records them as set.
+fn changed_values<T: Clone + PartialEq>(
+    g: &Group,
+    read: &[T],
+    set: &mut [T],
+    primed: &mut [bool],
+    vrs: &mut Vec<u32>,
+    out: &mut Vec<T>,
+) {
+    for (&vr, &k) in g.value_references.iter().zip(&g.slots) {
+        if std::mem::replace(&mut primed[k], true) && set[k] == read[k] {
+            continue;
+        }
+        set[k].clone_from(&read[k]);
+        vrs.push(vr);
+        out.push(read[k].clone());
+    }
 }
 
 /// One get call of the group's type into the buffer of that type, every Real checked finite.

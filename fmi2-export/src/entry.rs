@@ -400,20 +400,8 @@ pub unsafe fn set<M: Model, T: ValueType>(
             if let Some(name) = T::SET_LOGGED_AS {
                 s.instance.log_call(|| format!("{name}({vrs:?}, {vals:?})"));
             }
-            // the usual few values on the stack: a set allocates nothing
-            const ON_STACK: usize = 16;
-            if vals.len() <= ON_STACK {
-                let mut values = [crate::instance::Value::Real(0.0); ON_STACK];
-                for (slot, v) in values.iter_mut().zip(vals) {
-                    *slot = T::value(v)?;
-                }
-                return s.instance.set(T::KIND, vrs, &values[..vals.len()]);
-            }
-            let values = vals
-                .iter()
-                .map(|v| T::value(v))
-                .collect::<CallResult<Vec<_>>>()?;
-            s.instance.set(T::KIND, vrs, &values)
+            // each value converted where it lies: a set allocates nothing
+            s.instance.set_each(T::KIND, vrs, |i| T::value(&vals[i]))
         })
     }
 }

@@ -129,6 +129,7 @@ impl<M: Model> Instance<M> {
         if name.is_empty() {
             return Err("fmi2Instantiate: instanceName must not be empty".into());
         }
+        check_tables::<M>()?;
         Ok(Instance {
             name: name.to_string(),
             sink,
@@ -166,10 +167,10 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn log_call(&self, text: impl FnOnce() -> String) {
-        if let Some(i) = M::LOG_CATEGORIES.iter().position(|c| *c == CATEGORY_CALLS) {
-            if self.category_enabled[i] {
-                self.sink.log(Status::Ok, CATEGORY_CALLS, &text());
-            }
+        // the category's place is a constant: this runs on every call
+        let calls = const { category_index(M::LOG_CATEGORIES, CATEGORY_CALLS) };
+        if calls.is_some_and(|i| self.category_enabled[i]) {
+            self.sink.log(Status::Ok, CATEGORY_CALLS, &text());
         }
     }
 
@@ -375,38 +376,40 @@ impl<M: Model> Instance<M> {
 
     /// Checks every value first and then applies all of them, so a refused call changes nothing.
     pub fn set(&mut self, kind: ValueKind, vrs: &[u32], values: &[Value]) -> CallResult<Status> {
-        self.require(Call::SetValues)?;
         if vrs.len() != values.len() {
+            self.require(Call::SetValues)?;
             return Err(Refusal::error(
                 "value references and values differ in number",
             ));
         }
-        for (vr, value) in vrs.iter().zip(values) {
+        self.set_each(kind, vrs, |i| Ok(values[i]))
+    }
+
+    /// [`Instance::set`] with `value(i)` the value for `vrs[i]`, asked for twice (to check,
+    /// then to apply), so that a caller converts its values in place instead of into a
+    /// buffer.
+    pub fn set_each<'v>(
+        &mut self,
+        kind: ValueKind,
+        vrs: &[u32],
+        value: impl Fn(usize) -> CallResult<Value<'v>>,
+    ) -> CallResult<Status> {
+        self.require(Call::SetValues)?;
+        for (i, vr) in vrs.iter().enumerate() {
             let info = Self::info(*vr, kind).ok_or_else(|| unknown(kind, *vr))?;
             self.check_settable(info)?;
-            check_value(info, value)?;
+            check_value(info, &value(i)?)?;
         }
-        // every variable is stored (which the generated tables promise) before any is set, so
-        // the values go in place: a refusal changes nothing, and no copy of the variables
+        // Every declared variable is stored and every settable one takes a value (checked at
+        // instantiation, `check_tables`): once checked, the values go in place, and a refusal
+        // has changed nothing.
         let vars = &mut self.core.vars;
-        for (vr, value) in vrs.iter().zip(values) {
-            let stored = match value {
-                Value::Real(_) => vars.get_real(*vr).is_some(),
-                Value::Integer(_) => vars.get_integer(*vr).is_some(),
-                Value::Boolean(_) => vars.get_boolean(*vr).is_some(),
-                Value::String(_) => vars.get_string(*vr).is_some(),
-            };
-            if !stored {
-                return Err(Refusal::error(format!(
-                    "value reference {vr} is declared but not stored; the generated tables disagree"
-                )));
-            }
-        }
-        for (vr, value) in vrs.iter().zip(values) {
+        for (i, vr) in vrs.iter().enumerate() {
+            let value = value(i)?;
             let applied = match value {
-                Value::Real(x) => vars.set_real(*vr, *x),
-                Value::Integer(x) => vars.set_integer(*vr, *x),
-                Value::Boolean(x) => vars.set_boolean(*vr, *x),
+                Value::Real(x) => vars.set_real(*vr, x),
+                Value::Integer(x) => vars.set_integer(*vr, x),
+                Value::Boolean(x) => vars.set_boolean(*vr, x),
                 Value::String(x) => vars.set_string(*vr, x),
             };
             if !applied {
@@ -706,6 +709,63 @@ fn check_value(info: &VariableInfo, value: &Value) -> CallResult<()> {
                 info.min.map_or("-inf".into(), |v| v.to_string()),
                 info.max.map_or("inf".into(), |v| v.to_string()),
             )));
+        }
+    }
+    Ok(())
+}
+
+/// The place of `category` in `categories`, at compile time.
+const fn category_index(categories: &[&str], category: &str) -> Option<usize> {
+    let mut i = 0;
+    while i < categories.len() {
+        let (a, b) = (categories[i].as_bytes(), category.as_bytes());
+        if a.len() == b.len() {
+            let mut j = 0;
+            while j < a.len() && a[j] == b[j] {
+                j += 1;
+            }
+            if j == a.len() {
+                return Some(i);
+            }
+        }
+        i += 1;
+    }
+    None
+}
+
+/// That the generated tables agree, once at instantiation: every declared variable is
+/// stored, and every one a master may set takes a value. [`Instance::set_each`] relies on it
+/// to apply values without a further check.
+fn check_tables<M: Model>() -> Result<(), String> {
+    let mut vars = M::Variables::default();
+    for info in M::VARIABLES {
+        let vr = info.value_reference;
+        let settable = info.variability != Variability::Constant
+            && (matches!(info.causality, Causality::Input | Causality::Parameter)
+                || info
+                    .initial
+                    .is_some_and(|i| i != crate::Initial::Calculated));
+        let ok = match info.kind {
+            ValueKind::Real => vars
+                .get_real(vr)
+                .is_some_and(|x| !settable || vars.set_real(vr, x)),
+            ValueKind::Integer => vars
+                .get_integer(vr)
+                .is_some_and(|x| !settable || vars.set_integer(vr, x)),
+            ValueKind::Boolean => vars
+                .get_boolean(vr)
+                .is_some_and(|x| !settable || vars.set_boolean(vr, x)),
+            ValueKind::String => match vars.get_string(vr).map(str::to_owned) {
+                Some(x) => !settable || vars.set_string(vr, &x),
+                None => false,
+            },
+        };
+        if !ok {
+            return Err(format!(
+                "fmi2Instantiate: '{}' (value reference {vr}) is declared but not stored{}; the generated tables disagree",
+                info.name,
+                if settable { " or not settable" } else { "" }
+            ));
         }
     }
     Ok(())

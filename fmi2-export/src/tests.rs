@@ -278,3 +278,80 @@ fn debug_logging_follows_the_categories() {
     assert_eq!(got, vec!["call", "always"]);
     assert!(i.set_debug_logging(true, &["nope"]).is_err());
 }
+
+/// The test model with tables that disagree: `y` declared an input, which its store cannot set.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Disagreeing(Integrator);
+
+static DISAGREEING_VARS: &[VariableInfo] = &[VariableInfo {
+    name: "y",
+    value_reference: 1,
+    kind: ValueKind::Real,
+    causality: Causality::Input,
+    variability: Variability::Continuous,
+    initial: None,
+    min: None,
+    max: None,
+}];
+
+impl Model for Disagreeing {
+    type Variables = Vars;
+    const MODEL_IDENTIFIER: &'static str = "Disagreeing";
+    const GUID: &'static str = "{disagreeing}";
+    const VARIABLES: &'static [VariableInfo] = DISAGREEING_VARS;
+    const LOG_CATEGORIES: &'static [&'static str] = Integrator::LOG_CATEGORIES;
+    const CAN_INTERPOLATE_INPUTS: bool = false;
+
+    fn new() -> Self {
+        Disagreeing(Integrator::new())
+    }
+    fn initialize(
+        &mut self,
+        vars: &mut Vars,
+        experiment: &Experiment,
+        log: &mut ModelLog,
+    ) -> Result<(), String> {
+        self.0.initialize(vars, experiment, log)
+    }
+    fn update_outputs(&mut self, vars: &mut Vars) {
+        self.0.update_outputs(vars)
+    }
+    fn do_step(
+        &mut self,
+        vars: &mut Vars,
+        step: &Step,
+        log: &mut ModelLog,
+    ) -> Result<(), StepFailure> {
+        self.0.do_step(vars, step, log)
+    }
+}
+
+#[test]
+fn tables_that_disagree_are_refused_at_instantiation() {
+    // a set then applies values without checking each is stored: that rests on this check
+    let refused =
+        Instance::<Disagreeing>::new("t", "{disagreeing}", false, Box::new(Collect::default()))
+            .err()
+            .expect("refused");
+    assert!(
+        refused.contains("'y' (value reference 1) is declared but not stored or not settable"),
+        "{refused}"
+    );
+}
+
+#[test]
+fn a_read_after_sets_and_a_step_gives_the_outputs_of_the_state_reached() {
+    let (mut i, _) = stepping();
+    for u in [1.0, 2.0, 3.0] {
+        i.set(ValueKind::Real, &[0], &[Value::Real(u)]).unwrap();
+    }
+    i.do_step(0.0, 1.0).unwrap();
+    // y = x = 3 after one step at u = 3: the step used the last input, the read refreshed
+    assert_eq!(output(&mut i), 3.0);
+    i.set(ValueKind::Real, &[0], &[Value::Real(-1.0)]).unwrap();
+    assert_eq!(
+        output(&mut i),
+        3.0,
+        "the output is the state's, whatever the input"
+    );
+}

@@ -300,17 +300,20 @@ impl Sdirk3 {
     ) -> Result<State, String> {
         let mut t = t0;
         let mut x = *x0;
-        let mut h = self.next_step.min(t1 - t0).max(f64::MIN_POSITIVE);
+        // the step size the error control asks for; the step taken divides what is left of
+        // the interval into equal parts no longer than it
+        let mut proposed = self.next_step.max(f64::MIN_POSITIVE);
         let span = t1 - t0;
         let mut steps_taken: u64 = 0;
         while t < t1 {
             let remaining = t1 - t;
-            // Stretch a step that would stop just short of t1: the sliver left over would be
-            // too short to take (found by a 0.2 ms communication step study).
-            let last = h >= remaining * 0.99;
-            if last {
-                h = remaining;
-            }
+            // Equal steps to t1: a run of communication steps of one size is then taken in
+            // steps of one size, whose Newton matrix the next step can keep (a step cut to
+            // the interval's end left a different size every time). A step stretched by up
+            // to 1 % saves a sliver too short to take.
+            let parts = (remaining / proposed * 0.99).ceil().max(1.0);
+            let last = parts == 1.0;
+            let mut h = if last { remaining } else { remaining / parts };
             let min_step = 1e-14 * t.abs().max(1.0);
             if h < min_step {
                 return Err(format!(
@@ -343,23 +346,25 @@ impl Sdirk3 {
                     x = x_new;
                     let factor = (SAFETY * error.max(1e-10).powf(ERROR_EXPONENT))
                         .clamp(MAX_SHRINK, MAX_GROWTH);
-                    // The last step of a communication interval is often cut short; its
-                    // suggestion would shrink the next interval's first step needlessly.
-                    if !last {
-                        h *= factor;
-                        self.next_step = h;
+                    // A step shorter than proposed (to divide the interval evenly) proposes
+                    // no less than was proposed before it, unless its error says so.
+                    proposed = if h < proposed && factor >= 1.0 {
+                        proposed.max(h * factor)
                     } else {
-                        self.next_step = self.next_step.max(h * factor);
-                    }
+                        h * factor
+                    };
+                    self.next_step = proposed;
                 }
                 Some((_, error)) => {
                     self.statistics.rejected += 1;
                     h *= (SAFETY * error.powf(ERROR_EXPONENT))
                         .clamp(MAX_SHRINK, 1.0 / MAX_GROWTH.sqrt());
+                    proposed = h;
                 }
                 None => {
                     self.statistics.newton_failures += 1;
                     h *= 0.25;
+                    proposed = h;
                 }
             }
             if !x.iter().all(|v| v.is_finite()) {
@@ -432,7 +437,8 @@ impl Sdirk3 {
         let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
         let lu = matrix.map(|m| &m.inverse);
         let mut stage = |s: &mut Self, t: f64, base: &State, guess: &State| {
-            s.solve_stage(system, lu, t, base, guess, hg, &weight, full_newton, rate)
+            let at = system.at(t);
+            s.solve_stage(system, lu, &at, base, guess, hg, &weight, full_newton, rate)
         };
         let stage1 = stage(self, t + GAMMA * h, x, x)?;
         // The stages' increments d_i = Y_i - base_i = h gamma k_i: with them the tableau's
@@ -488,7 +494,7 @@ impl Sdirk3 {
         &mut self,
         system: &S,
         lu: Option<&Jacobian>,
-        t: f64,
+        at: &S::AtTime,
         base: &State,
         guess: &State,
         hg: f64,
@@ -496,9 +502,8 @@ impl Sdirk3 {
         full_newton: bool,
         rate: &mut f64,
     ) -> Option<State> {
-        let at = system.at(t);
         lu.and_then(|inverse| {
-            self.simplified_newton(system, inverse, &at, base, guess, hg, weight, rate)
+            self.simplified_newton(system, inverse, at, base, guess, hg, weight, rate)
         })
         .or_else(|| {
             // the step's matrix is no longer fit to keep
@@ -508,7 +513,7 @@ impl Sdirk3 {
             }
             [true, false]
                 .into_iter()
-                .find_map(|in_z| self.newton(system, &at, base, guess, hg, weight, in_z))
+                .find_map(|in_z| self.newton(system, at, base, guess, hg, weight, in_z))
         })
     }
 

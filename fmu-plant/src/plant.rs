@@ -44,6 +44,10 @@ pub struct Physics {
     pub actuator_enabled: bool,
     /// Unilateral tyre contact: the tyre pushes but cannot pull.
     pub tyre_lift_off: bool,
+    /// 1 / M_s and 1 / M_u: the right-hand side multiplies (a division's latency sits on
+    /// the Newton iteration's critical path, eleven times a communication step).
+    inverse_m_s: f64,
+    inverse_m_u: f64,
 }
 
 /// Inputs during a step: r(t) and u(t), each a value at the step's start plus a slope.
@@ -97,6 +101,8 @@ impl Physics {
             theta: p.hydraulic_scale,
             actuator_enabled: p.actuator_enabled,
             tyre_lift_off: p.tyre_lift_off,
+            inverse_m_s: 1.0 / p.sprung_mass,
+            inverse_m_u: 1.0 / p.unsprung_mass,
         }
     }
 
@@ -188,8 +194,8 @@ impl Physics {
         State::new(
             x[BODY_VELOCITY],
             x[WHEEL_VELOCITY],
-            (f_p + force) / self.m_s,
-            (-f_p + self.tyre_force(x[WHEEL_POSITION], road) - force) / self.m_u,
+            (f_p + force) * self.inverse_m_s,
+            (-f_p + self.tyre_force(x[WHEEL_POSITION], road) - force) * self.inverse_m_u,
             pressure_rate,
         )
     }
