@@ -1,5 +1,7 @@
-"""The paper-bump closed loop (10 s, 1 ms, tuned) driven by fmpy's FMU2Slave, the same
-Gauss-Seidel ordering as the Rust master; prints BENCH_JSON with the best of N wall times."""
+"""The paper-bump closed loop (10 s, 1 ms, the default comfort controller) driven by fmpy's
+FMU2Slave, the sampled-data scheme of the Rust master (road and the controller's inputs set,
+its current read and set, both FMUs stepped); prints BENCH_JSON with the best of 3 wall
+times, each from instantiation to the last step."""
 
 import json
 import os
