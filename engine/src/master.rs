@@ -1300,38 +1300,61 @@ fn scatter(
     to_row: impl Fn(usize) -> Option<usize>,
     row: &mut [Value],
 ) {
+    let slots = &g.slots;
     match g.kind {
         Kind::Real => {
-            for (&slot, &x) in g.slots.iter().zip(&b.reals) {
-                match to_row(slot) {
-                    Some(cell) => row[cell] = Value::Real(x),
-                    None => read.reals[slot] = x,
-                }
-            }
+            let values = b.reals.iter().copied();
+            scatter_values(slots, values, &mut read.reals, &to_row, row, Value::Real)
         }
         Kind::Integer => {
-            for (&slot, &x) in g.slots.iter().zip(&b.integers) {
-                match to_row(slot) {
-                    Some(cell) => row[cell] = Value::Integer(x),
-                    None => read.integers[slot] = x,
-                }
-            }
+            let values = b.integers.iter().copied();
+            scatter_values(
+                slots,
+                values,
+                &mut read.integers,
+                &to_row,
+                row,
+                Value::Integer,
+            )
         }
         Kind::Boolean => {
-            for (&slot, &x) in g.slots.iter().zip(&b.booleans) {
-                match to_row(slot) {
-                    Some(cell) => row[cell] = Value::Boolean(x),
-                    None => read.booleans[slot] = x,
-                }
-            }
+            let values = b.booleans.iter().copied();
+            scatter_values(
+                slots,
+                values,
+                &mut read.booleans,
+                &to_row,
+                row,
+                Value::Boolean,
+            )
         }
         Kind::String => {
-            for (&slot, x) in g.slots.iter().zip(b.strings.drain(..)) {
-                match to_row(slot) {
-                    Some(cell) => row[cell] = Value::String(x),
-                    None => read.strings[slot] = x,
-                }
-            }
+            let values = b.strings.drain(..);
+            scatter_values(
+                slots,
+                values,
+                &mut read.strings,
+                &to_row,
+                row,
+                Value::String,
+            )
+        }
+    }
+}
+
+/// [`scatter`] for the values of one type, `wrap` making a row cell of one.
+fn scatter_values<T>(
+    slots: &[usize],
+    values: impl Iterator<Item = T>,
+    store: &mut [T],
+    to_row: &impl Fn(usize) -> Option<usize>,
+    row: &mut [Value],
+    wrap: fn(T) -> Value,
+) {
+    for (&slot, x) in slots.iter().zip(values) {
+        match to_row(slot) {
+            Some(cell) => row[cell] = wrap(x),
+            None => store[slot] = x,
         }
     }
 }

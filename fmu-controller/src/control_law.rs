@@ -249,6 +249,20 @@ pub struct Measurement {
     pub spool_position: f64,
 }
 
+impl Measurement {
+    /// x1..x6 in order.
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.body_position,
+            self.wheel_position,
+            self.body_velocity,
+            self.wheel_velocity,
+            self.pressure,
+            self.spool_position,
+        ]
+    }
+}
+
 /// The controller's own states.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Internal {

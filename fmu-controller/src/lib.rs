@@ -53,18 +53,8 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
 
 impl Evaluated {
     fn matches(&self, x: &Measurement, internal: &Internal) -> bool {
-        let m = |x: &Measurement| {
-            [
-                x.body_position,
-                x.wheel_position,
-                x.body_velocity,
-                x.wheel_velocity,
-                x.pressure,
-                x.spool_position,
-            ]
-        };
         let i = |i: &Internal| [i.filtered_command, i.estimate];
-        same_bits(&m(&self.x), &m(x)) && same_bits(&i(&self.internal), &i(internal))
+        same_bits(&self.x.values(), &x.values()) && same_bits(&i(&self.internal), &i(internal))
     }
 }
 
@@ -303,15 +293,7 @@ fn measurement(inputs: &Inputs) -> (Measurement, bool) {
         inputs.actuator_pressure,
         inputs.valve_position,
     ];
-    let used = [
-        x.body_position,
-        x.wheel_position,
-        x.body_velocity,
-        x.wheel_velocity,
-        x.pressure,
-        x.spool_position,
-    ];
-    (x, raw != used)
+    (x, raw != x.values())
 }
 
 fn publish(outputs: &mut Outputs, command: &Command, internal: &Internal, area: f64) {
