@@ -1,23 +1,36 @@
 //! The master allocates nothing per communication step: a run of 2000 steps makes exactly as
 //! many heap allocations as a run of 1000, under each scheme, with Real, Integer and Boolean
-//! connections, an external signal and probes of each. Counted by a wrapping global allocator
-//! (the one test of this binary, so no other thread allocates meanwhile).
+//! connections, an external signal and probes of each. Counted by a wrapping global allocator,
+//! per thread: the test harness's own thread allocates while the test runs (a shared count
+//! once gave 113 against 109 on a fresh machine).
 
 use cosim::{
     Algorithm, CallError, Component, Connection, External, Kind, LogEntry, LogLine, Master,
     Observer, ObserverError, Probe, Setup, Simulator, StepOutcome, Value,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+thread_local! {
+    // const-initialised and without a destructor: reading it never allocates
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
 
-// SAFETY: every call is forwarded unchanged to the system allocator; the counter is atomic.
+fn count() {
+    ALLOCATIONS.with(|n| n.set(n.get() + 1));
+}
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
+
+// SAFETY: every call is forwarded unchanged to the system allocator; the counter is the
+// calling thread's own.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's layout contract is passed on as it is.
         unsafe { System.alloc(layout) }
     }
@@ -26,7 +39,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: as for `alloc` and `dealloc`.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -169,15 +182,17 @@ fn allocations_of_a_run(steps: u64, algorithm: Algorithm) -> (u64, u64) {
     };
     let setup = Setup::new(0.0, steps as f64 * 1e-3, 1e-3, algorithm);
     let mut sum = Sum::default();
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     master.stream(&setup, &mut sum).expect("runs");
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    let after = allocations();
     assert_eq!(sum.rows, steps + 1);
     (after - before, sum.rows)
 }
 
 #[test]
 fn a_step_allocates_nothing() {
+    // what the process allocates once, on first use, is not the step's
+    allocations_of_a_run(10, Algorithm::Sampled);
     for algorithm in Algorithm::ALL {
         let (short, _) = allocations_of_a_run(1000, algorithm);
         let (long, _) = allocations_of_a_run(2000, algorithm);
