@@ -823,7 +823,7 @@ impl<'a, S: Simulator> Master<'a, S> {
                     if one_pass {
                         self.update_in_one_pass(t, &mut plan, record)?;
                         if record {
-                            self.read_probes_of(t, &mut plan, ProbeReads::Late)?;
+                            self.read_probes_of(&mut plan, ProbeReads::Late)?;
                             self.emit_row(&mut plan, observer)?;
                         }
                     } else {
@@ -1144,16 +1144,11 @@ impl<'a, S: Simulator> Master<'a, S> {
     /// Fills the row's time, externals and the probes read from their simulators.
     fn read_probes(&mut self, t: f64, plan: &mut Plan) -> Result<(), EngineError> {
         self.fill_row_head(t, plan);
-        self.read_probes_of(t, plan, ProbeReads::All)
+        self.read_probes_of(plan, ProbeReads::All)
     }
 
     /// Reads probes into the row (all, or those left by a one-pass update).
-    fn read_probes_of(
-        &mut self,
-        _t: f64,
-        plan: &mut Plan,
-        which: ProbeReads,
-    ) -> Result<(), EngineError> {
+    fn read_probes_of(&mut self, plan: &mut Plan, which: ProbeReads) -> Result<(), EngineError> {
         let first = 1 + self.externals.len();
         let groups = match which {
             ProbeReads::All => &plan.probe_reads,
