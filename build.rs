@@ -113,6 +113,10 @@ fn main() {
     }
     let target_dir = library_target_dir(&out_dir);
     build_libraries(&root, &target_dir);
+    // FNV-1a 64 of every FMU's modelDescription.xml and library, in order: it names the cache
+    // folder of this build's FMUs, and hashing the embedded bytes at every run's start cost
+    // 5 ms, half of loading and instantiating
+    let mut fingerprint: u64 = 0xcbf2_9ce4_8422_2325;
     for (_, library, model_identifier) in FMUS {
         let path = target_dir.join("release").join(format!(
             "{}{library}{}",
@@ -122,10 +126,21 @@ fn main() {
         if !path.is_file() {
             fail(format!("{} was not built", path.display()));
         }
+        let description = root
+            .join("modelDescription")
+            .join(format!("{model_identifier}.xml"));
+        for file in [&description, &path] {
+            let bytes =
+                std::fs::read(file).unwrap_or_else(|e| fail(format!("{}: {e}", file.display())));
+            fingerprint = bytes.iter().fold(fingerprint, |h, b| {
+                (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
+            });
+        }
         println!(
             "cargo:rustc-env=FMU_LIBRARY_{model_identifier}={}",
             path.display()
         );
     }
+    println!("cargo:rustc-env=FMU_FINGERPRINT={fingerprint:016x}");
     bundled_scenarios(&root, &out_dir);
 }

@@ -97,19 +97,9 @@ pub fn write_system(dir: &Path) -> Result<PathBuf, Error> {
     Ok(out)
 }
 
-/// FNV-1a 64 of everything embedded: names the cache folder of this build's FMUs.
-fn fingerprint() -> u64 {
-    FMUS.iter()
-        .flat_map(|f| {
-            f.model_description
-                .as_bytes()
-                .iter()
-                .chain(f.library.iter())
-        })
-        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
-            (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3)
-        })
-}
+/// FNV-1a 64 of everything embedded, in hex, computed by build.rs: names the cache folder of
+/// this build's FMUs.
+const FINGERPRINT: &str = env!("FMU_FINGERPRINT");
 
 /// Where a run finds our FMUs when its scenario names none: `$SUSPENSION_FMU_DIR` when set,
 /// else a folder of the user's cache (`$XDG_CACHE_HOME` or `~/.cache`, else the temporary
@@ -129,11 +119,9 @@ pub fn default_fmu_dir() -> Result<PathBuf, Error> {
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
         .unwrap_or_else(std::env::temp_dir);
-    let dir = cache.join("active-suspension").join(format!(
-        "{}-{:016x}",
-        env!("CARGO_PKG_VERSION"),
-        fingerprint()
-    ));
+    let dir = cache
+        .join("active-suspension")
+        .join(format!("{}-{FINGERPRINT}", env!("CARGO_PKG_VERSION")));
     if dir.join(".complete").is_file() {
         return Ok(dir);
     }
