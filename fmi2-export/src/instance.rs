@@ -423,25 +423,10 @@ impl<M: Model> Instance<M> {
         Ok(Status::Ok)
     }
 
-    /// Footnotes 1-3 of the FMI 2.0 Co-Simulation state table.
+    /// Refuses a variable [`settable_in`] does not allow in the current state.
     fn check_settable(&self, info: &VariableInfo) -> CallResult<()> {
-        use crate::Initial as I;
         let state = self.core.fsm;
-        let input = info.causality == Causality::Input;
-        let ok = info.variability != Variability::Constant
-            && match state {
-                FmiState::Instantiated => {
-                    input || matches!(info.initial, Some(I::Exact | I::Approx))
-                }
-                FmiState::InitializationMode => input || info.initial == Some(I::Exact),
-                FmiState::StepComplete => {
-                    input
-                        || (info.causality == Causality::Parameter
-                            && info.variability == Variability::Tunable)
-                }
-                _ => false,
-            };
-        if ok {
+        if settable_in(info, state) {
             return Ok(());
         }
         Err(Refusal::error(format!(
@@ -733,6 +718,24 @@ const fn category_index(categories: &[&str], category: &str) -> Option<usize> {
     None
 }
 
+/// Footnotes 1-3 of the FMI 2.0 Co-Simulation state table: whether a master may set the
+/// variable in `state`.
+fn settable_in(info: &VariableInfo, state: FmiState) -> bool {
+    use crate::Initial as I;
+    let input = info.causality == Causality::Input;
+    info.variability != Variability::Constant
+        && match state {
+            FmiState::Instantiated => input || matches!(info.initial, Some(I::Exact | I::Approx)),
+            FmiState::InitializationMode => input || info.initial == Some(I::Exact),
+            FmiState::StepComplete => {
+                input
+                    || (info.causality == Causality::Parameter
+                        && info.variability == Variability::Tunable)
+            }
+            _ => false,
+        }
+}
+
 /// That the generated tables agree, once at instantiation: every declared variable is
 /// stored, and every one a master may set takes a value. [`Instance::set_each`] relies on it
 /// to apply values without a further check.
@@ -740,11 +743,13 @@ fn check_tables<M: Model>() -> Result<(), String> {
     let mut vars = M::Variables::default();
     for info in M::VARIABLES {
         let vr = info.value_reference;
-        let settable = info.variability != Variability::Constant
-            && (matches!(info.causality, Causality::Input | Causality::Parameter)
-                || info
-                    .initial
-                    .is_some_and(|i| i != crate::Initial::Calculated));
+        let settable = [
+            FmiState::Instantiated,
+            FmiState::InitializationMode,
+            FmiState::StepComplete,
+        ]
+        .into_iter()
+        .any(|state| settable_in(info, state));
         let ok = match info.kind {
             ValueKind::Real => vars
                 .get_real(vr)

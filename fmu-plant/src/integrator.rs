@@ -313,7 +313,7 @@ impl Sdirk3 {
             // to 1 % saves a sliver too short to take.
             let parts = (remaining / proposed * 0.99).ceil().max(1.0);
             let last = parts == 1.0;
-            let mut h = if last { remaining } else { remaining / parts };
+            let h = if last { remaining } else { remaining / parts };
             let min_step = 1e-14 * t.abs().max(1.0);
             if h < min_step {
                 return Err(format!(
@@ -357,14 +357,13 @@ impl Sdirk3 {
                 }
                 Some((_, error)) => {
                     self.statistics.rejected += 1;
-                    h *= (SAFETY * error.powf(ERROR_EXPONENT))
-                        .clamp(MAX_SHRINK, 1.0 / MAX_GROWTH.sqrt());
-                    proposed = h;
+                    proposed = h
+                        * (SAFETY * error.powf(ERROR_EXPONENT))
+                            .clamp(MAX_SHRINK, 1.0 / MAX_GROWTH.sqrt());
                 }
                 None => {
                     self.statistics.newton_failures += 1;
-                    h *= 0.25;
-                    proposed = h;
+                    proposed = h * 0.25;
                 }
             }
             if !x.iter().all(|v| v.is_finite()) {
