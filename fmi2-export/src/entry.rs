@@ -1,7 +1,7 @@
 //! The C ABI: generic bodies of every FMI 2.0 Co-Simulation function, instantiated for one
 //! model by [`export_fmi2_cosimulation!`](crate::export_fmi2_cosimulation).
 //!
-//! Each body checks its pointers, locks the instance (a concurrent or re-entrant call on the
+//! Each body checks its pointers, claims the instance (a concurrent or re-entrant call on the
 //! same instance is refused, not raced), converts arguments to Rust types, calls
 //! [`Instance`], logs a refusal through the instance's logger and returns the status. Every
 //! body runs inside `catch_unwind`: a panic becomes fmi2Error and the Error state.
@@ -15,9 +15,10 @@
 use crate::ffi::*;
 use crate::instance::{CallResult, Instance, LogSink, Refusal, Status};
 use crate::{Experiment, Model};
+use std::cell::UnsafeCell;
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::{Mutex, TryLockError};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pub mod types;
 pub use types::{Boolean, Integer, Real, StatusCode, StatusType, Str, ValueType};
@@ -25,11 +26,26 @@ pub use types::{Boolean, Integer, Real, StatusCode, StatusType, Str, ValueType};
 /// What an `fmi2Component` points to.
 pub struct Handle<M: Model> {
     magic: u64,
-    inner: Mutex<Slot<M>>,
+    /// True while a call runs on the instance. A flag, not a `Mutex`: the standard forbids
+    /// concurrent calls on one instance, so a call that finds it set is refused instead of
+    /// waiting, and one atomic exchange per call is all the claim costs.
+    busy: AtomicBool,
+    slot: UnsafeCell<Slot<M>>,
 }
 
-struct Slot<M: Model> {
-    instance: Instance<M>,
+/// The claim of a call on its instance: clears [`Handle::busy`] when the call ends, by return
+/// or by unwinding.
+struct Claim<'a>(&'a AtomicBool);
+
+impl Drop for Claim<'_> {
+    fn drop(&mut self) {
+        // Release: the next call's Acquire sees everything this call wrote to the slot
+        self.0.store(false, Ordering::Release);
+    }
+}
+
+pub(crate) struct Slot<M: Model> {
+    pub(crate) instance: Instance<M>,
     /// Strings returned by fmi2GetString stay valid until the next call on the instance.
     returned_strings: Vec<CString>,
 }
@@ -129,7 +145,8 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize) -> Option<&'a mut [T]> {
     Some(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
 }
 
-/// Locks the instance behind `c` and runs `body` on it, logging a refusal.
+/// Claims the instance behind `c` and runs `body` on it, logging a refusal; a panic anywhere
+/// in `body` becomes fmi2Error and the Error state.
 ///
 /// # Safety
 /// `c` is NULL or a component returned by this FMU's fmi2Instantiate and not yet freed.
@@ -145,18 +162,27 @@ unsafe fn with_instance<M: Model>(
     if handle.magic != magic_of::<M>() {
         return FMI2_ERROR;
     }
-    let mut guard = match handle.inner.try_lock() {
-        Ok(g) => g,
-        Err(TryLockError::Poisoned(p)) => p.into_inner(),
-        Err(TryLockError::WouldBlock) => return FMI2_ERROR,
-    };
-    let slot = &mut *guard;
-    match catch_unwind(AssertUnwindSafe(|| body(slot))) {
-        Ok(Ok(status)) => status_code(status),
-        Ok(Err(refusal)) => {
+    if handle
+        .busy
+        .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+        .is_err()
+    {
+        return FMI2_ERROR;
+    }
+    let _claim = Claim(&handle.busy);
+    // SAFETY: this call set `busy` and holds it until `_claim` drops, so no other reference
+    // into the slot exists meanwhile; the Acquire above orders this after the previous
+    // call's writes.
+    let slot = unsafe { &mut *handle.slot.get() };
+    let outcome = catch_unwind(AssertUnwindSafe(|| match body(&mut *slot) {
+        Ok(status) => status_code(status),
+        Err(refusal) => {
             slot.instance.report(&refusal);
             status_code(refusal.status)
         }
+    }));
+    match outcome {
+        Ok(code) => code,
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()
@@ -172,18 +198,18 @@ unsafe fn with_instance<M: Model>(
 }
 
 /// The body of every entry point but fmi2Instantiate and fmi2FreeInstance: `body` runs on the
-/// locked instance, a refusal is logged, a panic anywhere becomes fmi2Error.
+/// claimed instance, a refusal is logged, a panic becomes fmi2Error. Nothing outside
+/// [`with_instance`]'s `catch_unwind` can panic (pointer checks and the claim), so it is the
+/// only one.
 ///
 /// # Safety
 /// `c` is NULL or a component returned by this FMU's fmi2Instantiate and not yet freed.
-unsafe fn call<M: Model>(
+pub(crate) unsafe fn call<M: Model>(
     c: Fmi2Component,
     body: impl FnOnce(&mut Slot<M>) -> Result<Status, Refusal>,
 ) -> Fmi2Status {
-    guarded(FMI2_ERROR, || {
-        // SAFETY: `c` is as this function's contract says.
-        unsafe { with_instance::<M>(c, body) }
-    })
+    // SAFETY: `c` is as this function's contract says.
+    unsafe { with_instance::<M>(c, body) }
 }
 
 fn bad_pointer(what: &str) -> Refusal {
@@ -249,7 +275,8 @@ pub unsafe fn instantiate<M: Model>(
                 instance.log_call(|| format!("fmi2Instantiate(\"{name}\")"));
                 let handle = Box::new(Handle {
                     magic: magic_of::<M>(),
-                    inner: Mutex::new(Slot {
+                    busy: AtomicBool::new(false),
+                    slot: UnsafeCell::new(Slot {
                         instance,
                         returned_strings: Vec::new(),
                     }),

@@ -185,16 +185,12 @@ impl<M: Model> Instance<M> {
         self.log(refusal.status, category, &refusal.message);
     }
 
+    #[inline]
     fn require(&self, call: Call) -> CallResult<()> {
         if allowed(call, self.core.fsm) {
             return Ok(());
         }
-        Err(Refusal::error(format!(
-            "{} is not allowed in state {:?}; it is allowed in {:?}",
-            call.c_name(),
-            self.core.fsm,
-            allowed_states(call)
-        )))
+        Err(not_allowed(call, self.core.fsm))
     }
 
     fn deliver(&self, log: &mut ModelLog) -> Status {
@@ -395,10 +391,20 @@ impl<M: Model> Instance<M> {
         value: impl Fn(usize) -> CallResult<Value<'v>>,
     ) -> CallResult<Status> {
         self.require(Call::SetValues)?;
+        let state = self.core.fsm;
         for (i, vr) in vrs.iter().enumerate() {
-            let info = Self::info(*vr, kind).ok_or_else(|| unknown(kind, *vr))?;
-            self.check_settable(info)?;
-            check_value(info, &value(i)?)?;
+            let Some(info) = Self::info(*vr, kind) else {
+                return Err(unknown(kind, *vr));
+            };
+            let value = value(i)?;
+            // the checks are plain tests and the messages are built out of line: this loop
+            // runs for every value of every set
+            if !settable_in(info, state) {
+                return Err(not_settable(info, state));
+            }
+            if !value_fits(info, &value) {
+                return Err(does_not_fit(info, &value));
+            }
         }
         // Every declared variable is stored and every settable one takes a value (checked at
         // instantiation, `check_tables`): once checked, the values go in place, and a refusal
@@ -421,18 +427,6 @@ impl<M: Model> Instance<M> {
         // recomputed at the next read; before initialisation ends, reads compute a preview
         self.outputs_stale |= self.core.fsm == FmiState::StepComplete;
         Ok(Status::Ok)
-    }
-
-    /// Refuses a variable [`settable_in`] does not allow in the current state.
-    fn check_settable(&self, info: &VariableInfo) -> CallResult<()> {
-        let state = self.core.fsm;
-        if settable_in(info, state) {
-            return Ok(());
-        }
-        Err(Refusal::error(format!(
-            "'{}' ({:?} {:?}) cannot be set in state {:?}",
-            info.name, info.causality, info.variability, state
-        )))
     }
 
     pub fn set_real_input_derivatives(
@@ -674,29 +668,57 @@ impl<M: Model> Instance<M> {
     }
 }
 
-fn check_value(info: &VariableInfo, value: &Value) -> CallResult<()> {
-    let numeric = match value {
-        Value::Real(x) => Some(*x),
-        Value::Integer(x) => Some(f64::from(*x)),
-        _ => None,
+/// A numeric value is finite and inside the variable's declared range.
+#[inline]
+fn value_fits(info: &VariableInfo, value: &Value) -> bool {
+    let x = match value {
+        Value::Real(x) => *x,
+        Value::Integer(x) => f64::from(*x),
+        _ => return true,
     };
-    if let Some(x) = numeric {
-        if !x.is_finite() {
-            return Err(Refusal::error(format!(
-                "'{}' must be finite, got {x}",
-                info.name
-            )));
-        }
-        if info.min.is_some_and(|lo| x < lo) || info.max.is_some_and(|hi| x > hi) {
-            return Err(Refusal::error(format!(
-                "'{}' = {x} is outside its range [{}, {}]",
-                info.name,
-                info.min.map_or("-inf".into(), |v| v.to_string()),
-                info.max.map_or("inf".into(), |v| v.to_string()),
-            )));
-        }
+    x.is_finite() && !info.min.is_some_and(|lo| x < lo) && !info.max.is_some_and(|hi| x > hi)
+}
+
+/// Why [`value_fits`] refused `value`.
+#[cold]
+#[inline(never)]
+fn does_not_fit(info: &VariableInfo, value: &Value) -> Refusal {
+    let x = match value {
+        Value::Real(x) => *x,
+        Value::Integer(x) => f64::from(*x),
+        _ => f64::NAN,
+    };
+    if !x.is_finite() {
+        return Refusal::error(format!("'{}' must be finite, got {x}", info.name));
     }
-    Ok(())
+    Refusal::error(format!(
+        "'{}' = {x} is outside its range [{}, {}]",
+        info.name,
+        info.min.map_or("-inf".into(), |v| v.to_string()),
+        info.max.map_or("inf".into(), |v| v.to_string()),
+    ))
+}
+
+/// Why [`settable_in`] refused the variable in `state`.
+#[cold]
+#[inline(never)]
+fn not_settable(info: &VariableInfo, state: FmiState) -> Refusal {
+    Refusal::error(format!(
+        "'{}' ({:?} {:?}) cannot be set in state {:?}",
+        info.name, info.causality, info.variability, state
+    ))
+}
+
+/// Why [`allowed`] refused `call` in `state`.
+#[cold]
+#[inline(never)]
+fn not_allowed(call: Call, state: FmiState) -> Refusal {
+    Refusal::error(format!(
+        "{} is not allowed in state {:?}; it is allowed in {:?}",
+        call.c_name(),
+        state,
+        allowed_states(call)
+    ))
 }
 
 /// The place of `category` in `categories`, at compile time.
@@ -777,6 +799,8 @@ fn check_tables<M: Model>() -> Result<(), String> {
 }
 
 /// The refusal of a value reference that names no variable of the type asked for.
+#[cold]
+#[inline(never)]
 fn unknown(kind: ValueKind, vr: u32) -> Refusal {
     Refusal::error(format!("no {kind:?} variable has value reference {vr}"))
 }

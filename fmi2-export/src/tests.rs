@@ -355,3 +355,102 @@ fn a_read_after_sets_and_a_step_gives_the_outputs_of_the_state_reached() {
         "the output is the state's, whatever the input"
     );
 }
+
+/// A call that arrives while another runs on the same instance (from the master's logger
+/// callback, or from a second thread against the standard) is refused; the running call and
+/// the instance go on unharmed.
+#[test]
+fn a_call_made_while_another_runs_on_the_instance_is_refused_and_changes_nothing() {
+    use crate::entry;
+    use crate::ffi::*;
+    let functions = Fmi2CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    // SAFETY: valid C strings and a callback struct that outlives the instance.
+    let c = unsafe {
+        entry::instantiate::<Integrator>(
+            c"claim".as_ptr(),
+            FMI2_CO_SIMULATION,
+            c"{test}".as_ptr(),
+            std::ptr::null(),
+            &functions,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        )
+    };
+    assert!(!c.is_null());
+    let set = |value: f64| {
+        // SAFETY: `c` is live; one value reference and one value.
+        unsafe { entry::set::<Integrator, entry::Real>(c, [0u32].as_ptr(), 1, [value].as_ptr()) }
+    };
+    let get = || {
+        let mut y = [f64::NAN];
+        // SAFETY: `c` is live; one value reference and room for one value.
+        let status =
+            unsafe { entry::get::<Integrator, entry::Real>(c, [1u32].as_ptr(), 1, y.as_mut_ptr()) };
+        (status, y[0])
+    };
+    // SAFETY: `c` is live for every call below.
+    unsafe {
+        assert_eq!(
+            entry::setup_experiment::<Integrator>(c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0),
+            FMI2_OK
+        );
+        assert_eq!(
+            entry::without_arguments::<Integrator>(
+                c,
+                "fmi2EnterInitializationMode",
+                Instance::enter_initialization_mode
+            ),
+            FMI2_OK
+        );
+        assert_eq!(
+            entry::without_arguments::<Integrator>(
+                c,
+                "fmi2ExitInitializationMode",
+                Instance::exit_initialization_mode
+            ),
+            FMI2_OK
+        );
+    }
+    assert_eq!(set(2.0), FMI2_OK);
+    let mut nested = None;
+    // SAFETY: `c` is live.
+    let outer = unsafe {
+        entry::call::<Integrator>(c, |slot| {
+            nested = Some((set(100.0), get().0));
+            slot.instance.do_step(0.0, 0.5)
+        })
+    };
+    assert_eq!(outer, FMI2_OK, "the running call completes");
+    assert_eq!(
+        nested,
+        Some((FMI2_ERROR, FMI2_ERROR)),
+        "calls during it are refused"
+    );
+    // x = 2 * 0.5: the refused set of u = 100 changed nothing, and the claim was released
+    assert_eq!(get(), (FMI2_OK, 1.0));
+    assert_eq!(set(1.0), FMI2_OK);
+    // a panic releases the claim too: the instance answers, and fmi2Reset recovers it
+    // SAFETY: `c` is live; one value reference and one value.
+    unsafe {
+        assert_eq!(
+            entry::set::<Integrator, entry::Integer>(c, [2u32].as_ptr(), 1, [2].as_ptr()),
+            FMI2_OK
+        );
+        assert_eq!(
+            entry::do_step::<Integrator>(c, 0.5, 0.5, FMI2_TRUE),
+            FMI2_ERROR
+        );
+        assert_eq!(
+            entry::without_arguments::<Integrator>(c, "fmi2Reset", Instance::reset),
+            FMI2_OK
+        );
+    }
+    // SAFETY: `c` is live and not used after this.
+    unsafe { entry::free_instance::<Integrator>(c) };
+}

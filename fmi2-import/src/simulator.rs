@@ -37,12 +37,14 @@ impl Simulator for Slave {
             .map_err(detail)
     }
 
+    #[inline]
     fn get_real(&mut self, value_references: &[u32], values: &mut [f64]) -> Result<(), CallError> {
         Slave::get_real(self, value_references, values)
             .map(drop)
             .map_err(detail)
     }
 
+    #[inline]
     fn set_real(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), CallError> {
         Slave::set_real(self, value_references, values)
             .map(drop)
@@ -93,6 +95,7 @@ impl Simulator for Slave {
 
     /// fmi2Discard with fmi2Terminated set is the FMU ending the run at its last successful
     /// time (FMI 2.0, 4.2.3); any other Discard is a failed step.
+    #[inline]
     fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, CallError> {
         match Slave::do_step(self, time, step) {
             Ok(_) => Ok(StepOutcome::Completed),
@@ -111,6 +114,7 @@ impl Simulator for Slave {
         Slave::terminate(self).map(drop).map_err(detail)
     }
 
+    #[inline]
     fn take_log(&mut self) -> Vec<LogLine> {
         let records = Slave::take_log(self);
         if records.is_empty() {

@@ -171,8 +171,13 @@ impl Slave {
     }
 
     /// Messages the FMU logged so far, oldest first; they are removed from the buffer.
+    #[inline]
     pub fn take_log(&self) -> Vec<LogRecord> {
-        if !self.log.pending.swap(false, Ordering::Acquire) {
+        // a plain load first: the swap is a locked instruction, and the buffer is empty at
+        // almost every communication point
+        if !self.log.pending.load(Ordering::Acquire)
+            || !self.log.pending.swap(false, Ordering::Acquire)
+        {
             return Vec::new();
         }
         self.log
@@ -182,7 +187,22 @@ impl Slave {
             .unwrap_or_default()
     }
 
+    #[inline]
     fn check(&self, function: &'static str, code: Fmi2Status) -> Result<Status, ImportError> {
+        if code == FMI2_OK {
+            return Ok(Status::Ok);
+        }
+        self.check_failed(function, code)
+    }
+
+    /// [`Self::check`] for any status but fmi2OK, out of line: a call costs one comparison.
+    #[cold]
+    #[inline(never)]
+    fn check_failed(
+        &self,
+        function: &'static str,
+        code: Fmi2Status,
+    ) -> Result<Status, ImportError> {
         let status = super::status_from_code(code);
         if super::is_success(status) {
             return Ok(status);
@@ -275,6 +295,7 @@ impl Slave {
         self.check("fmi2Reset", code)
     }
 
+    #[inline]
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<Status, ImportError> {
         if vrs.len() != values.len() {
             return Err(self.misbehaved("set_real: value references and values differ in number"));
@@ -286,6 +307,7 @@ impl Slave {
         self.check("fmi2SetReal", code)
     }
 
+    #[inline]
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<Status, ImportError> {
         if vrs.len() != values.len() {
             return Err(self.misbehaved("get_real: value references and values differ in number"));
@@ -405,6 +427,7 @@ impl Slave {
         self.check("fmi2SetString", code)
     }
 
+    #[inline]
     pub fn do_step(&mut self, time: f64, step: f64) -> Result<Status, ImportError> {
         // SAFETY: plain values.
         let code = unsafe { (self.functions.do_step)(self.component, time, step, FMI2_TRUE) };
