@@ -194,6 +194,10 @@ impl<M: Model> Instance<M> {
     }
 
     fn deliver(&self, log: &mut ModelLog) -> Status {
+        if log.is_empty() {
+            // most steps log nothing
+            return Status::Ok;
+        }
         let mut status = Status::Ok;
         for (severity, message) in log.drain() {
             match severity {

@@ -117,6 +117,10 @@ impl ModelLog {
         self.messages.push((Severity::Warning, message.into()));
     }
 
+    pub fn is_empty(&self) -> bool {
+        self.messages.is_empty()
+    }
+
     pub fn has_warnings(&self) -> bool {
         self.messages.iter().any(|(s, _)| *s == Severity::Warning)
     }
