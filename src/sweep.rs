@@ -5,7 +5,7 @@ use crate::error::Error;
 use crate::measures::Measures;
 use crate::road::RoadSpec;
 use crate::scenario::{ParameterValue, Scenario};
-use crate::system::AssembleError;
+use crate::system::{AssembleError, ScenarioFmus};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -62,15 +62,24 @@ fn with_road(base: &Scenario, class: char, speed: f64) -> Scenario {
     s
 }
 
-/// The measures of one run of a scenario, active or passive.
+/// The measures of one run of a scenario, active or passive, on FMUs `loaded` already (the
+/// scenario's own are loaded for this run where `None`).
 ///
 /// The run is streamed into the measures: no row is kept, so the threads of a sweep do not
 /// share the allocator once per row.
-pub fn measured(scenario: &Scenario, active: bool) -> Result<Measures, Error> {
+pub fn measured(
+    scenario: &Scenario,
+    active: bool,
+    loaded: Option<&ScenarioFmus>,
+) -> Result<Measures, Error> {
+    let assembled = match loaded {
+        Some(fmus) => crate::system::assemble_with(scenario, active, fmus),
+        None => crate::system::assemble(scenario, active),
+    };
     // the messages are those of a run kept in memory (`cosim::Failure`), as sweep.csv has
     // always written them
-    let (mut master, setup) = crate::system::assemble(scenario, active)
-        .map_err(|e| Error::Simulation(format!("stopped at t = 0 s: {e}")))?;
+    let (mut master, setup) =
+        assembled.map_err(|e| Error::Simulation(format!("stopped at t = 0 s: {e}")))?;
     let mut measures = crate::measures::RunningMeasures::new(&[]);
     master.stream(&setup, &mut measures)?;
     measures.measures()
@@ -148,22 +157,33 @@ pub fn points(grid: &Grid) -> Vec<(char, f64, f64)> {
         .collect()
 }
 
-/// The passive run of one road of the grid, timed. The passive plant does not see theta: one
-/// passive run per road.
-pub fn passive_run(base: &Scenario, class: char, speed: f64) -> PassiveRun {
+/// The passive run of one road of the grid, timed (on the sweep's `loaded` FMUs, or its
+/// own). The passive plant does not see theta: one passive run per road.
+pub fn passive_run(
+    base: &Scenario,
+    class: char,
+    speed: f64,
+    loaded: Option<&ScenarioFmus>,
+) -> PassiveRun {
     let t0 = Instant::now();
-    let m = measured(&with_road(base, class, speed), false).map_err(|e| e.to_string());
+    let m = measured(&with_road(base, class, speed), false, loaded).map_err(|e| e.to_string());
     (class, speed, m, t0.elapsed().as_secs_f64())
 }
 
-/// The active run of one point of the grid, timed.
-pub fn active_run(base: &Scenario, class: char, speed: f64, theta: f64) -> ActiveRun {
+/// The active run of one point of the grid, timed (on the sweep's `loaded` FMUs, or its own).
+pub fn active_run(
+    base: &Scenario,
+    class: char,
+    speed: f64,
+    theta: f64,
+    loaded: Option<&ScenarioFmus>,
+) -> ActiveRun {
     let mut s = with_road(base, class, speed);
     s.parameters
         .plant
         .insert("hydraulic_scale".into(), ParameterValue::Real(theta));
     let t0 = Instant::now();
-    let m = measured(&s, true).map_err(|e| e.to_string());
+    let m = measured(&s, true, loaded).map_err(|e| e.to_string());
     (class, speed, theta, m, t0.elapsed().as_secs_f64())
 }
 
@@ -196,6 +216,8 @@ pub fn rows(grid: &Grid, passive: &[PassiveRun], active: Vec<ActiveRun>) -> Vec<
 }
 
 /// Runs the grid on `threads` threads (0: all cores); `progress` is called after each run.
+/// The FMUs are loaded once for all runs ([`ScenarioFmus::shared`]): each run instantiates
+/// them, where it used to unzip and open both again (7 to 8 ms of a 90 ms run).
 pub fn run(
     base: &Scenario,
     grid: &Grid,
@@ -207,11 +229,13 @@ pub fn run(
         .build()
         .map_err(|e| Error::Simulation(e.to_string()))?;
     let started = Instant::now();
+    let shared = ScenarioFmus::shared(base);
+    let loaded = shared.as_ref();
     let (passive, active): (Vec<_>, Vec<_>) = pool.install(|| {
         let passive: Vec<PassiveRun> = roads(grid)
             .par_iter()
             .map(|&(class, speed)| {
-                let run = passive_run(base, class, speed);
+                let run = passive_run(base, class, speed, loaded);
                 progress();
                 run
             })
@@ -219,7 +243,7 @@ pub fn run(
         let active: Vec<ActiveRun> = points(grid)
             .par_iter()
             .map(|&(class, speed, theta)| {
-                let run = active_run(base, class, speed, theta);
+                let run = active_run(base, class, speed, theta, loaded);
                 progress();
                 run
             })

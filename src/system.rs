@@ -218,35 +218,95 @@ pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, Assemble
         passive.fmus.plant = Some(plant.path.clone());
         return assemble(&passive, false);
     }
-    let needs_defaults =
-        scenario.fmus.plant.is_none() || (active && scenario.fmus.controller.is_none());
-    let defaults = if needs_defaults {
-        // our FMUs not written: the run lacks its FMUs
-        Some(default_fmus().map_err(|e| FmuFault(e.to_string()))?)
-    } else {
-        None
-    };
-    let plant_path = scenario
-        .fmus
-        .plant
-        .clone()
-        .or_else(|| defaults.as_ref().map(|d| d.0.clone()))
-        .unwrap_or_default();
-    let controller_path = scenario
-        .fmus
-        .controller
-        .clone()
-        .or_else(|| defaults.as_ref().map(|d| d.1.clone()))
-        .unwrap_or_default();
-    let plant = Fmu::load(&plant_path).map_err(|e| FmuFault(e.to_string()))?;
+    let loaded = ScenarioFmus::load(scenario, active)?;
+    assemble_with(scenario, active, &loaded)
+}
+
+/// The plant and controller FMUs of a scenario without a system file, loaded (unzipped, their
+/// binaries opened) once so that many runs instantiate them: a sweep's runs share one load
+/// instead of unzipping and opening both FMUs again for each run.
+pub struct ScenarioFmus {
+    plant: Fmu,
+    controller: Option<Fmu>,
+}
+
+impl ScenarioFmus {
+    /// The scenario's plant, and its controller when `with_controller` (our FMUs where the
+    /// scenario names none).
+    pub fn load(scenario: &Scenario, with_controller: bool) -> Result<Self, AssembleError> {
+        use AssembleError::Fmu as FmuFault;
+        let needs_defaults = scenario.fmus.plant.is_none()
+            || (with_controller && scenario.fmus.controller.is_none());
+        let defaults = if needs_defaults {
+            // our FMUs not written: the run lacks its FMUs
+            Some(default_fmus().map_err(|e| FmuFault(e.to_string()))?)
+        } else {
+            None
+        };
+        let plant_path = scenario
+            .fmus
+            .plant
+            .clone()
+            .or_else(|| defaults.as_ref().map(|d| d.0.clone()))
+            .unwrap_or_default();
+        let controller_path = scenario
+            .fmus
+            .controller
+            .clone()
+            .or_else(|| defaults.as_ref().map(|d| d.1.clone()))
+            .unwrap_or_default();
+        let plant = Fmu::load(&plant_path).map_err(|e| FmuFault(e.to_string()))?;
+        let controller = if with_controller {
+            Some(Fmu::load(&controller_path).map_err(|e| FmuFault(e.to_string()))?)
+        } else {
+            None
+        };
+        Ok(ScenarioFmus { plant, controller })
+    }
+
+    /// Both FMUs of a scenario's active runs, for runs on several threads at once; `None`
+    /// where the scenario has a system file or an FMU declares
+    /// canBeInstantiatedOnlyOncePerProcess (each run then loads its own copy, as a lone run
+    /// does), or where loading fails (each run then reports the failure in its own row).
+    pub fn shared(scenario: &Scenario) -> Option<Self> {
+        if scenario.fmus.system.is_some() {
+            return None;
+        }
+        let loaded = Self::load(scenario, true).ok()?;
+        let once_per_process = |fmu: &Fmu| {
+            fmu.description
+                .co_simulation
+                .as_ref()
+                .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
+        };
+        let any_once = std::iter::once(&loaded.plant)
+            .chain(&loaded.controller)
+            .any(once_per_process);
+        (!any_once).then_some(loaded)
+    }
+}
+
+/// [`assemble`] for a scenario without a system file, on FMUs loaded already.
+pub fn assemble_with(
+    scenario: &Scenario,
+    active: bool,
+    loaded: &ScenarioFmus,
+) -> Result<Assembled, AssembleError> {
+    use AssembleError::{Fmu as FmuFault, Scenario as ScenarioFault};
+    let plant = &loaded.plant;
     let controller = if active {
-        Some(Fmu::load(&controller_path).map_err(|e| FmuFault(e.to_string()))?)
+        Some(
+            loaded
+                .controller
+                .as_ref()
+                .ok_or_else(|| FmuFault("an active run needs its controller FMU loaded".into()))?,
+        )
     } else {
         None
     };
-    let mut fmus: Vec<&Fmu> = vec![&plant];
+    let mut fmus: Vec<&Fmu> = vec![plant];
     let mut names = vec![PLANT];
-    if let Some(c) = &controller {
+    if let Some(c) = controller {
         fmus.push(c);
         names.push(CONTROLLER);
     }

@@ -437,11 +437,11 @@ fn sweep_point<'py>(
         Err(e) => (Err(e.message), 0.0),
         Ok(base) => match theta {
             None => {
-                let (_, _, m, seconds) = sweep::passive_run(&base, class, speed);
+                let (_, _, m, seconds) = sweep::passive_run(&base, class, speed, None);
                 (m, seconds)
             }
             Some(theta) => {
-                let (_, _, _, m, seconds) = sweep::active_run(&base, class, speed, theta);
+                let (_, _, _, m, seconds) = sweep::active_run(&base, class, speed, theta, None);
                 (m, seconds)
             }
         },

@@ -4,6 +4,8 @@
 
 use active_suspension::package::fmu_path;
 use fmi2_import::{Fmu, Slave};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
 
 /// The plant FMU this build carries, written on first use (active_suspension::package).
 pub fn plant() -> Fmu {
@@ -75,4 +77,71 @@ pub fn snapshot(s: &mut Slave) -> Vec<u8> {
     let bytes = s.serialize_state(&state).unwrap();
     s.free_state(state).unwrap();
     bytes
+}
+
+/// The packaged FMU of `model`, written on first use.
+pub fn packaged(model: &str) -> PathBuf {
+    let path = fmu_path(model).expect("our FMUs are written");
+    assert!(
+        path.is_file(),
+        "{} is missing: run `cargo run --release -- package` first (scripts/test does)",
+        path.display()
+    );
+    path
+}
+
+/// The entries of a zip archive, names and contents, in order.
+pub fn entries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
+    let file = std::fs::File::open(fmu).expect("open the packaged FMU");
+    let mut zip = zip::ZipArchive::new(file).expect("the packaged FMU is a zip");
+    (0..zip.len())
+        .map(|i| {
+            let mut entry = zip.by_index(i).expect("entry");
+            let name = entry.name().expect("entry name").to_string();
+            let mut bytes = Vec::new();
+            entry.read_to_end(&mut bytes).expect("read entry");
+            (name, bytes)
+        })
+        .collect()
+}
+
+pub fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) {
+    let file = std::fs::File::create(path).expect("create zip");
+    let mut zip = zip::ZipWriter::new(file);
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options).expect("start entry");
+        zip.write_all(bytes).expect("write entry");
+    }
+    zip.finish().expect("finish zip");
+}
+
+/// A copy of the packaged plant with its entries changed by `edit`, written to `dir/name`.
+pub fn plant_variant(
+    dir: &Path,
+    name: &str,
+    edit: impl FnOnce(&mut Vec<(String, Vec<u8>)>),
+) -> PathBuf {
+    let mut e = entries(&packaged("QuarterCarPlant"));
+    edit(&mut e);
+    let path = dir.join(name);
+    write_zip(&path, &e);
+    path
+}
+
+/// A copy of the packaged plant whose modelDescription.xml is `edit` of the original.
+pub fn plant_with_description(
+    dir: &Path,
+    name: &str,
+    edit: impl FnOnce(&str) -> String,
+) -> PathBuf {
+    plant_variant(dir, name, |e| {
+        let md = e
+            .iter_mut()
+            .find(|(n, _)| n == "modelDescription.xml")
+            .expect("modelDescription.xml in the packaged FMU");
+        let xml = String::from_utf8(md.1.clone()).expect("UTF-8 description");
+        md.1 = edit(&xml).into_bytes();
+    })
 }
