@@ -185,14 +185,14 @@ pub fn run_scenario(scenario: &Scenario, active: bool) -> Result<Results, cosim:
     master.run(&setup)
 }
 
-/// Loads, instantiates, parameterises and connects the FMUs of a scenario's active or passive
-/// run.
 /// Whether a recorded `component:variable` may depend directly on its component's inputs.
 fn probe_feeds_through(fmus: &[&Fmu], component: usize, qualified: &str) -> bool {
     let name = qualified.split_once(':').map_or(qualified, |(_, v)| v);
     feeds_through(fmus[component], name)
 }
 
+/// Loads, instantiates, parameterises and connects the FMUs of a scenario's active or passive
+/// run.
 pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, AssembleError> {
     use AssembleError::{Fmu as FmuFault, Scenario as ScenarioFault};
     if let Some(ssp) = &scenario.fmus.system {
@@ -264,25 +264,18 @@ impl ScenarioFmus {
         Ok(ScenarioFmus { plant, controller })
     }
 
-    /// Both FMUs of a scenario's active runs, for runs on several threads at once; `None`
-    /// where the scenario has a system file or an FMU declares
-    /// canBeInstantiatedOnlyOncePerProcess (each run then loads its own copy, as a lone run
-    /// does), or where loading fails (each run then reports the failure in its own row).
+    /// Our plant and controller, loaded once for the runs of a sweep on several threads: a
+    /// scenario that names no FMU files of its own. `None` for one that does, or has a system
+    /// file: each of its runs loads its own copies, as a lone run does, because a third-party
+    /// FMU may keep state per loaded binary (a sweep used to give every run its own); and
+    /// `None` where loading fails, so that each run reports the failure in its row. Ours keep
+    /// none: every instance owns its state (docs/design.md).
     pub fn shared(scenario: &Scenario) -> Option<Self> {
-        if scenario.fmus.system.is_some() {
+        let fmus = &scenario.fmus;
+        if fmus.system.is_some() || fmus.plant.is_some() || fmus.controller.is_some() {
             return None;
         }
-        let loaded = Self::load(scenario, true).ok()?;
-        let once_per_process = |fmu: &Fmu| {
-            fmu.description
-                .co_simulation
-                .as_ref()
-                .is_some_and(|cs| cs.can_be_instantiated_only_once_per_process)
-        };
-        let any_once = std::iter::once(&loaded.plant)
-            .chain(&loaded.controller)
-            .any(once_per_process);
-        (!any_once).then_some(loaded)
+        Self::load(scenario, true).ok()
     }
 }
 

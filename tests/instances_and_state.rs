@@ -265,3 +265,26 @@ fn a_thousand_instances_of_each_fmu_live_side_by_side() {
     let parallel: Vec<u64> = threads.into_iter().map(|t| t.join().unwrap()).collect();
     assert_eq!(serial, parallel);
 }
+
+/// An instance keeps its FMU's unpacked files (the folder of its fmuResourceLocation) after the
+/// `Fmu` is dropped, until the last instance is freed: an FMU may read its resources at any
+/// call, and a run drops the loaded FMU once its instances are made.
+#[test]
+fn instances_keep_the_unpacked_files_until_the_last_is_freed() {
+    let fmu = plant();
+    let location = fmu.resource_location().to_string();
+    let root = std::path::Path::new(location.strip_prefix("file://").expect("a file URI"))
+        .parent()
+        .expect("resources/ inside the unpacked FMU")
+        .to_path_buf();
+    let description = root.join("modelDescription.xml");
+    assert!(description.is_file(), "{} unpacked", description.display());
+    let a = fmu.instantiate("a", false).unwrap();
+    let b = fmu.instantiate("b", false).unwrap();
+    drop(fmu);
+    assert!(description.is_file(), "the files outlive the Fmu");
+    drop(a);
+    assert!(description.is_file(), "and the first instance");
+    drop(b);
+    assert!(!root.exists(), "removed with the last instance");
+}

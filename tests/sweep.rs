@@ -87,23 +87,18 @@ fn runs_on_the_sweeps_loaded_fmus_equal_runs_that_load_their_own() {
     assert_rows_are_those_of_lone_runs(&base, &grid);
 }
 
-/// An FMU that declares canBeInstantiatedOnlyOncePerProcess is not shared between the runs
-/// of a sweep: each run loads its own copy, and the sweep still completes.
+/// A scenario that names its own FMU files is not shared between the runs of a sweep: each run
+/// loads its own copy, as a lone run does, and the sweep gives the lone runs' measures.
 #[test]
-fn an_fmu_allowed_once_per_process_is_loaded_by_each_run() {
+fn a_scenarios_own_fmus_are_loaded_by_each_run() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let once = common::plant_with_description(dir.path(), "once.fmu", |xml| {
-        xml.replace(
-            "canBeInstantiatedOnlyOncePerProcess=\"false\"",
-            "canBeInstantiatedOnlyOncePerProcess=\"true\"",
-        )
-    });
+    let own = common::plant_with_description(dir.path(), "own.fmu", |xml| xml.to_string());
     let mut base = active_suspension::scenario::load_named("iso8608-class-c").expect("loads");
     base.duration = 0.5;
-    base.fmus.plant = Some(once);
+    base.fmus.plant = Some(own);
     assert!(
         ScenarioFmus::shared(&base).is_none(),
-        "a plant allowed once per process must not be shared"
+        "a plant the scenario names must not be shared"
     );
     let grid = Grid {
         classes: vec!['C'],

@@ -183,24 +183,25 @@ unsafe fn with_instance<M: Model>(
     }));
     match outcome {
         Ok(code) => code,
-        Err(panic) => {
+        // the report calls the master's logger and drops the payload: guarded in its turn
+        Err(panic) => guarded(FMI2_ERROR, move || {
             let what = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
+            drop(panic);
             slot.instance.fail(&format!(
                 "internal fault, the instance is now in the Error state (fmi2Reset recovers it): {what}"
             ));
             FMI2_ERROR
-        }
+        }),
     }
 }
 
 /// The body of every entry point but fmi2Instantiate and fmi2FreeInstance: `body` runs on the
-/// claimed instance, a refusal is logged, a panic becomes fmi2Error. Nothing outside
-/// [`with_instance`]'s `catch_unwind` can panic (pointer checks and the claim), so it is the
-/// only one.
+/// claimed instance, a refusal is logged, a panic becomes fmi2Error. Only pointer checks and
+/// the claim run outside [`with_instance`]'s `catch_unwind`s, and they cannot panic.
 ///
 /// # Safety
 /// `c` is NULL or a component returned by this FMU's fmi2Instantiate and not yet freed.

@@ -400,12 +400,12 @@ impl<M: Model> Instance<M> {
             let Some(info) = Self::info(*vr, kind) else {
                 return Err(unknown(kind, *vr));
             };
-            let value = value(i)?;
             // the checks are plain tests and the messages are built out of line: this loop
             // runs for every value of every set
             if !settable_in(info, state) {
                 return Err(not_settable(info, state));
             }
+            let value = value(i)?;
             if !value_fits(info, &value) {
                 return Err(does_not_fit(info, &value));
             }

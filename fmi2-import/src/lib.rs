@@ -81,8 +81,9 @@ pub struct Fmu {
     pub path: PathBuf,
     resource_uri: String,
     functions: Arc<Functions>,
-    // Keeps the unpacked files alive as long as the FMU (the binary is loaded from there).
-    _unpacked: Option<tempfile::TempDir>,
+    /// The unpacked files, kept as long as the FMU or any of its instances lives (the binary
+    /// is loaded from there, and an instance may read its resources at any call).
+    unpacked: Option<Arc<tempfile::TempDir>>,
 }
 
 impl std::fmt::Debug for Fmu {
@@ -108,7 +109,7 @@ impl Fmu {
                     archive_error(format!("cannot create a directory to unpack into: {e}"))
                 })?;
             unpack(path, dir.path()).map_err(archive_error)?;
-            (dir.path().to_path_buf(), Some(dir))
+            (dir.path().to_path_buf(), Some(Arc::new(dir)))
         };
         let md_path = root.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&md_path).map_err(|e| ImportError::Description {
@@ -167,7 +168,7 @@ impl Fmu {
             path: path.to_path_buf(),
             resource_uri,
             functions: Arc::new(functions),
-            _unpacked: unpacked,
+            unpacked,
         })
     }
 
@@ -199,10 +200,17 @@ impl Fmu {
         &self.functions
     }
 
+    /// The fmuResourceLocation every instance is given: a `file://` URI of the FMU's
+    /// `resources` folder (which an FMU without resources does not have).
+    pub fn resource_location(&self) -> &str {
+        &self.resource_uri
+    }
+
     /// fmi2Instantiate, as Co-Simulation.
     pub fn instantiate(&self, instance_name: &str, logging_on: bool) -> Result<Slave, ImportError> {
         Slave::new(
             self.functions.clone(),
+            self.unpacked.clone(),
             instance_name,
             &self.description.guid,
             &self.resource_uri,

@@ -93,6 +93,9 @@ pub struct Slave {
     _callbacks: Box<Fmi2CallbackFunctions>,
     _environment: Box<ShimEnvironment>,
     log: Box<LogBuffer>,
+    /// The FMU's unpacked files, which outlive the instance even when the [`crate::Fmu`] is
+    /// dropped first (dropped after `fmi2FreeInstance`, in `Drop`).
+    _files: Option<Arc<tempfile::TempDir>>,
 }
 
 // SAFETY: an FMI 2.0 instance may be used from any thread as long as calls on it do not
@@ -103,6 +106,7 @@ unsafe impl Send for Slave {}
 impl Slave {
     pub(super) fn new(
         functions: Arc<Functions>,
+        files: Option<Arc<tempfile::TempDir>>,
         name: &str,
         guid: &str,
         resource_uri: &str,
@@ -159,6 +163,7 @@ impl Slave {
             _callbacks: callbacks,
             _environment: environment,
             log,
+            _files: files,
         })
     }
 
