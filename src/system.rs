@@ -243,17 +243,15 @@ impl ScenarioFmus {
         } else {
             None
         };
+        let (our_plant, our_controller) = defaults.unzip();
         let plant_path = scenario
             .fmus
             .plant
             .clone()
-            .or_else(|| defaults.as_ref().map(|d| d.0.clone()))
+            .or(our_plant)
             .unwrap_or_default();
-        let controller_path = scenario
-            .fmus
-            .controller
-            .clone()
-            .or_else(|| defaults.as_ref().map(|d| d.1.clone()))
+        let controller_path = (scenario.fmus.controller.clone())
+            .or(our_controller)
             .unwrap_or_default();
         let plant = Fmu::load(&plant_path).map_err(|e| FmuFault(e.to_string()))?;
         let controller = if with_controller {

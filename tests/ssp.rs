@@ -3,11 +3,14 @@
 //! bindings against the same parameters set by a scenario, and variants of our SSD that this
 //! master cannot run faithfully, each refused with a message naming what it does not support.
 
+mod common;
+
 use active_suspension::scenario::{ParameterValue, Scenario};
 use active_suspension::system::{run_scenario, system_run};
+use common::entries;
 use cosim::Results;
 use ssp::{self, ssd::SystemStructureDescription, LoadedSystem};
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The SSP beside the FMUs this build carries (written on first use).
@@ -24,20 +27,6 @@ fn paper_bump(seconds: f64) -> Scenario {
 fn with_system(mut s: Scenario, ssp: &Path) -> Scenario {
     s.fmus.system = Some(ssp.to_path_buf());
     s
-}
-
-fn entries(archive: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut zip =
-        zip::ZipArchive::new(std::fs::File::open(archive).expect("open")).expect("a zip archive");
-    (0..zip.len())
-        .map(|i| {
-            let mut e = zip.by_index(i).expect("entry");
-            let name = e.name().expect("name").to_string();
-            let mut bytes = Vec::new();
-            e.read_to_end(&mut bytes).expect("read");
-            (name, bytes)
-        })
-        .collect()
 }
 
 /// A copy of our SSP with its SSD edited by `edit` (and extra entries), in `dir`.

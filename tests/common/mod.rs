@@ -90,10 +90,10 @@ pub fn packaged(model: &str) -> PathBuf {
     path
 }
 
-/// The entries of a zip archive, names and contents, in order.
-pub fn entries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
-    let file = std::fs::File::open(fmu).expect("open the packaged FMU");
-    let mut zip = zip::ZipArchive::new(file).expect("the packaged FMU is a zip");
+/// The entries of a zip archive (an FMU, an SSP), names and contents, in order.
+pub fn entries(archive: &Path) -> Vec<(String, Vec<u8>)> {
+    let file = std::fs::File::open(archive).expect("open the archive");
+    let mut zip = zip::ZipArchive::new(file).expect("the archive is a zip");
     (0..zip.len())
         .map(|i| {
             let mut entry = zip.by_index(i).expect("entry");
