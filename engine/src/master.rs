@@ -1009,48 +1009,57 @@ impl<'a, S: Simulator> Master<'a, S> {
         for g in &plan.inputs_of[receiver] {
             let b = &mut plan.buffers;
             let (read, set, primed) = (&plan.read, &mut plan.set, &mut plan.primed);
-            let vrs = &mut b.value_references;
-            vrs.clear();
-            match g.kind {
+            let externals_of: &[usize] = if externals && g.kind == Kind::Real {
+                &plan.externals_of[receiver]
+            } else {
+                &[]
+            };
+            // the buffers grow to the largest call once and are written in place after
+            let most = externals_of.len() + g.value_references.len();
+            if b.value_references.len() < most {
+                b.value_references.resize(most, 0);
+            }
+            let vrs = &mut b.value_references[..most];
+            let n = match g.kind {
                 Kind::Real => {
-                    b.reals.clear();
-                    if externals {
-                        for &e in &plan.externals_of[receiver] {
-                            vrs.push(self.externals[e].to.1);
-                            b.reals.push(plan.external_values[e]);
-                        }
+                    let out = sized(&mut b.reals, most);
+                    for (i, &e) in externals_of.iter().enumerate() {
+                        vrs[i] = self.externals[e].to.1;
+                        out[i] = plan.external_values[e];
                     }
                     let (from, to) = (&read.reals, &mut set.reals);
-                    changed_values(g, from, to, primed, vrs, &mut b.reals);
+                    let first = externals_of.len();
+                    first
+                        + changed_values(g, from, to, primed, &mut vrs[first..], &mut out[first..])
                 }
                 Kind::Integer => {
-                    b.integers.clear();
+                    let out = sized(&mut b.integers, most);
                     let (from, to) = (&read.integers, &mut set.integers);
-                    changed_values(g, from, to, primed, vrs, &mut b.integers);
+                    changed_values(g, from, to, primed, vrs, out)
                 }
                 Kind::Boolean => {
-                    b.booleans.clear();
+                    let out = sized(&mut b.booleans, most);
                     let (from, to) = (&read.booleans, &mut set.booleans);
-                    changed_values(g, from, to, primed, vrs, &mut b.booleans);
+                    changed_values(g, from, to, primed, vrs, out)
                 }
                 Kind::String => {
-                    b.strings.clear();
+                    let out = sized(&mut b.strings, most);
                     let (from, to) = (&read.strings, &mut set.strings);
-                    changed_values(g, from, to, primed, vrs, &mut b.strings);
+                    changed_values(g, from, to, primed, vrs, out)
                 }
-            }
-            if b.value_references.is_empty() {
+            };
+            if n == 0 {
                 continue;
             }
             any = true;
             let component = &mut self.components[receiver];
             let sim = &mut component.simulator;
-            let vrs = &b.value_references;
+            let vrs = &b.value_references[..n];
             let r = match g.kind {
-                Kind::Real => sim.set_real(vrs, &b.reals),
-                Kind::Integer => sim.set_integer(vrs, &b.integers),
-                Kind::Boolean => sim.set_boolean(vrs, &b.booleans),
-                Kind::String => sim.set_string(vrs, &b.strings),
+                Kind::Real => sim.set_real(vrs, &b.reals[..n]),
+                Kind::Integer => sim.set_integer(vrs, &b.integers[..n]),
+                Kind::Boolean => sim.set_boolean(vrs, &b.booleans[..n]),
+                Kind::String => sim.set_string(vrs, &b.strings[..n]),
             };
             call(component, r)?;
         }
@@ -1121,6 +1130,9 @@ impl<'a, S: Simulator> Master<'a, S> {
     /// Moves what the simulators logged to the observer (their buffers stay small).
     fn collect_log(&mut self, t: f64, observer: &mut dyn Observer) {
         for c in &mut self.components {
+            if !c.simulator.has_log() {
+                continue;
+            }
             for r in c.simulator.take_log() {
                 observer.log(LogEntry {
                     time: t,
@@ -1135,9 +1147,12 @@ impl<'a, S: Simulator> Master<'a, S> {
 
     /// The row's time and externals.
     fn fill_row_head(&self, t: f64, plan: &mut Plan) {
-        plan.row[0] = Value::Real(t);
-        for (cell, value) in plan.row[1..].iter_mut().zip(&plan.external_values) {
-            *cell = Value::Real(*value);
+        for (cell, value) in plan
+            .row
+            .iter_mut()
+            .zip(std::iter::once(&t).chain(&plan.external_values))
+        {
+            set_real_cell(cell, *value);
         }
     }
 
@@ -1215,24 +1230,36 @@ enum Reads {
     DirectSources,
 }
 
-/// Appends to `vrs` and `out` the group's connections whose value in `read` differs from the
-/// one last set in `set` (or that were never set), and records them as set.
+/// Writes to the front of `vrs` and `out` the group's connections whose value in `read`
+/// differs from the one last set in `set` (or that were never set), records them as set and
+/// returns their number. `vrs` and `out` hold at least one place per connection of the group.
 fn changed_values<T: Clone + PartialEq>(
     g: &Group,
     read: &[T],
     set: &mut [T],
     primed: &mut [bool],
-    vrs: &mut Vec<u32>,
-    out: &mut Vec<T>,
-) {
+    vrs: &mut [u32],
+    out: &mut [T],
+) -> usize {
+    let mut n = 0;
     for (&vr, &k) in g.value_references.iter().zip(&g.slots) {
         if std::mem::replace(&mut primed[k], true) && set[k] == read[k] {
             continue;
         }
         set[k].clone_from(&read[k]);
-        vrs.push(vr);
-        out.push(read[k].clone());
+        vrs[n] = vr;
+        out[n].clone_from(&read[k]);
+        n += 1;
     }
+    n
+}
+
+/// `buffer` with at least `n` elements, grown (once, to the largest call) if need be.
+fn sized<T: Default + Clone>(buffer: &mut Vec<T>, n: usize) -> &mut [T] {
+    if buffer.len() < n {
+        buffer.resize(n, T::default());
+    }
+    &mut buffer[..n]
 }
 
 /// One get call of the group's type into the buffer of that type, every Real checked finite.
@@ -1247,8 +1274,7 @@ fn get_call<S: Simulator>(
     let n = vrs.len();
     match g.kind {
         Kind::Real => {
-            b.reals.resize(n, 0.0);
-            let r = sim.get_real(vrs, &mut b.reals[..n]);
+            let r = sim.get_real(vrs, sized(&mut b.reals, n));
             call(component, r)?;
             if let Some((&x, &vr)) = b.reals.iter().zip(vrs).find(|(x, _)| !x.is_finite()) {
                 return Err(EngineError::NonFinite {
@@ -1259,13 +1285,11 @@ fn get_call<S: Simulator>(
             }
         }
         Kind::Integer => {
-            b.integers.resize(n, 0);
-            let r = sim.get_integer(vrs, &mut b.integers[..n]);
+            let r = sim.get_integer(vrs, sized(&mut b.integers, n));
             call(component, r)?;
         }
         Kind::Boolean => {
-            b.booleans.resize(n, false);
-            let r = sim.get_boolean(vrs, &mut b.booleans[..n]);
+            let r = sim.get_boolean(vrs, sized(&mut b.booleans, n));
             call(component, r)?;
         }
         Kind::String => {
@@ -1334,6 +1358,16 @@ fn scatter(
                 Value::String,
             )
         }
+    }
+}
+
+/// Writes a Real into a row cell; the cell holds a Real from the first row on, which this
+/// overwrites in place (assigning a whole [`Value`] would drop the old one first).
+#[inline]
+fn set_real_cell(cell: &mut Value, x: f64) {
+    match cell {
+        Value::Real(old) => *old = x,
+        other => *other = Value::Real(x),
     }
 }
 

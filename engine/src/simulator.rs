@@ -149,4 +149,10 @@ pub trait Simulator {
     fn terminate(&mut self) -> Result<(), CallError>;
     /// What the simulator logged since the last call.
     fn take_log(&mut self) -> Vec<LogLine>;
+    /// Whether [`Simulator::take_log`] may have something to return. A master asks at every
+    /// communication point, where there is almost never anything: an implementation that can
+    /// tell cheaply answers without taking the log.
+    fn has_log(&self) -> bool {
+        true
+    }
 }

@@ -428,6 +428,9 @@ pub unsafe fn set<M: Model, T: ValueType>(
             if let Some(name) = T::SET_LOGGED_AS {
                 s.instance.log_call(|| format!("{name}({vrs:?}, {vals:?})"));
             }
+            if let Some(reals) = T::as_reals(vals) {
+                return s.instance.set_reals(vrs, reals);
+            }
             // each value converted where it lies: a set allocates nothing
             s.instance.set_each(T::KIND, vrs, |i| T::value(&vals[i]))
         })

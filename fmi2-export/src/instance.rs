@@ -75,6 +75,92 @@ pub struct Instance<M: Model> {
     /// Inputs were set or the state advanced since the outputs were last computed.
     outputs_stale: bool,
     states: HashMap<StateHandle, Box<Snapshot<M>>>,
+    real_rules: RealSetRules,
+}
+
+/// What a set of a Real checks, by value reference, made once per instance from the model's
+/// variable table with the rules of [`settable_in`] and [`value_fits`]: fmi2SetReal, the
+/// set of every communication step, then costs a look-up and three comparisons per value
+/// instead of a search of the table and a walk of the rules.
+struct RealSetRules {
+    /// Indexed by value reference, up to the largest of a Real; empty when that is beyond
+    /// [`RealSetRules::MOST`], and every set takes the general path.
+    by_vr: Vec<RealSetRule>,
+}
+
+#[derive(Clone, Copy)]
+struct RealSetRule {
+    /// Bit [`state_bit`] of each state in which the variable may be set; 0 for a value
+    /// reference that is no Real.
+    states: u8,
+    /// The variable's min and max, each finite: a value inside both is finite and fits.
+    lowest: f64,
+    highest: f64,
+}
+
+impl RealSetRules {
+    /// The largest value reference the table covers (a table of at most 1.5 MiB).
+    const MOST: u32 = 1 << 16;
+
+    fn of(variables: &[VariableInfo]) -> RealSetRules {
+        let reals = || variables.iter().filter(|v| v.kind == ValueKind::Real);
+        let Some(largest) = reals().map(|v| v.value_reference).max() else {
+            return RealSetRules { by_vr: Vec::new() };
+        };
+        if largest > Self::MOST {
+            return RealSetRules { by_vr: Vec::new() };
+        }
+        let none = RealSetRule {
+            states: 0,
+            lowest: 0.0,
+            highest: 0.0,
+        };
+        let mut by_vr = vec![none; largest as usize + 1];
+        let mut seen = vec![false; by_vr.len()];
+        for v in reals() {
+            let at = v.value_reference as usize;
+            // the first of a value reference, as the general path's search finds it
+            if std::mem::replace(&mut seen[at], true) {
+                continue;
+            }
+            let states = SETTABLE_STATES
+                .iter()
+                .filter(|&&s| settable_in(v, s))
+                .fold(0, |bits, &s| bits | state_bit(s));
+            by_vr[at] = RealSetRule {
+                states,
+                lowest: v.min.unwrap_or(f64::MIN).max(f64::MIN),
+                highest: v.max.unwrap_or(f64::MAX).min(f64::MAX),
+            };
+        }
+        RealSetRules { by_vr }
+    }
+
+    /// Whether `x` may be set to `vr` in `state` (a state outside [`SETTABLE_STATES`] has
+    /// bit 0 and admits nothing).
+    #[inline]
+    fn admits(&self, vr: u32, x: f64, state: u8) -> bool {
+        self.by_vr
+            .get(vr as usize)
+            .is_some_and(|r| r.states & state != 0 && x >= r.lowest && x <= r.highest)
+    }
+}
+
+/// The states in which [`settable_in`] may allow a set.
+const SETTABLE_STATES: [FmiState; 3] = [
+    FmiState::Instantiated,
+    FmiState::InitializationMode,
+    FmiState::StepComplete,
+];
+
+/// The bit of a state in [`RealSetRule::states`]; 0 for the states that allow no set.
+fn state_bit(state: FmiState) -> u8 {
+    match state {
+        FmiState::Instantiated => 1,
+        FmiState::InitializationMode => 2,
+        FmiState::StepComplete => 4,
+        _ => 0,
+    }
 }
 
 /// Everything that an FMU state captures.
@@ -137,6 +223,7 @@ impl<M: Model> Instance<M> {
             core: Core::fresh(),
             outputs_stale: false,
             states: HashMap::new(),
+            real_rules: RealSetRules::of(M::VARIABLES),
         })
     }
 
@@ -166,12 +253,21 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// Logs the call in logFmiCall when that category is on. Every entry point runs this: the
+    /// test is inlined, the formatting and the logging stay out of line.
+    #[inline]
     pub fn log_call(&self, text: impl FnOnce() -> String) {
-        // the category's place is a constant: this runs on every call
+        // the category's place is a constant
         let calls = const { category_index(M::LOG_CATEGORIES, CATEGORY_CALLS) };
-        if calls.is_some_and(|i| self.category_enabled[i]) {
-            self.sink.log(Status::Ok, CATEGORY_CALLS, &text());
+        if calls.is_some_and(|i| self.category_enabled.get(i) == Some(&true)) {
+            self.log_call_text(text());
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn log_call_text(&self, text: String) {
+        self.sink.log(Status::Ok, CATEGORY_CALLS, &text);
     }
 
     /// Logs a refusal in the category of its status and passes it on.
@@ -376,13 +472,19 @@ impl<M: Model> Instance<M> {
 
     /// Checks every value first and then applies all of them, so a refused call changes nothing.
     pub fn set(&mut self, kind: ValueKind, vrs: &[u32], values: &[Value]) -> CallResult<Status> {
+        self.same_number(vrs, values)?;
+        self.set_each(kind, vrs, |i| Ok(values[i]))
+    }
+
+    /// A set's value references and values pair up, one each.
+    fn same_number<T>(&self, vrs: &[u32], values: &[T]) -> CallResult<()> {
         if vrs.len() != values.len() {
             self.require(Call::SetValues)?;
             return Err(Refusal::error(
                 "value references and values differ in number",
             ));
         }
-        self.set_each(kind, vrs, |i| Ok(values[i]))
+        Ok(())
     }
 
     /// [`Instance::set`] with `value(i)` the value for `vrs[i]`, asked for twice (to check,
@@ -423,13 +525,36 @@ impl<M: Model> Instance<M> {
                 Value::String(x) => vars.set_string(*vr, x),
             };
             if !applied {
-                return Err(Refusal::error(format!(
-                    "value reference {vr} is readable but not settable; the generated tables disagree"
-                )));
+                return Err(tables_disagree(*vr));
             }
         }
         // recomputed at the next read; before initialisation ends, reads compute a preview
         self.outputs_stale |= self.core.fsm == FmiState::StepComplete;
+        Ok(Status::Ok)
+    }
+
+    /// [`Instance::set_each`] for Reals: the same checks and the same outcome, by table
+    /// ([`RealSetRules`]). A call the table does not admit goes the general way, which words
+    /// the refusal.
+    pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> CallResult<Status> {
+        self.same_number(vrs, values)?;
+        let state = self.core.fsm;
+        let bit = state_bit(state);
+        let admitted = allowed(Call::SetValues, state)
+            && vrs
+                .iter()
+                .zip(values)
+                .all(|(&vr, &x)| self.real_rules.admits(vr, x, bit));
+        if !admitted {
+            return self.set_each(ValueKind::Real, vrs, |i| Ok(Value::Real(values[i])));
+        }
+        let vars = &mut self.core.vars;
+        for (&vr, &x) in vrs.iter().zip(values) {
+            if !vars.set_real(vr, x) {
+                return Err(tables_disagree(vr));
+            }
+        }
+        self.outputs_stale |= state == FmiState::StepComplete;
         Ok(Status::Ok)
     }
 
@@ -681,6 +806,15 @@ fn value_fits(info: &VariableInfo, value: &Value) -> bool {
         _ => return true,
     };
     x.is_finite() && !info.min.is_some_and(|lo| x < lo) && !info.max.is_some_and(|hi| x > hi)
+}
+
+/// A set the tables admitted that the store did not take (check_tables rules it out).
+#[cold]
+#[inline(never)]
+fn tables_disagree(vr: u32) -> Refusal {
+    Refusal::error(format!(
+        "value reference {vr} is readable but not settable; the generated tables disagree"
+    ))
 }
 
 /// Why [`value_fits`] refused `value`.

@@ -130,4 +130,9 @@ impl Simulator for Slave {
             })
             .collect()
     }
+
+    #[inline]
+    fn has_log(&self) -> bool {
+        Slave::has_log(self)
+    }
 }

@@ -175,6 +175,12 @@ impl Slave {
         (self.component, &self.functions)
     }
 
+    /// Whether the FMU logged anything since the last [`Slave::take_log`]: one plain load.
+    #[inline]
+    pub fn has_log(&self) -> bool {
+        self.log.pending.load(Ordering::Acquire)
+    }
+
     /// Messages the FMU logged so far, oldest first; they are removed from the buffer.
     #[inline]
     pub fn take_log(&self) -> Vec<LogRecord> {

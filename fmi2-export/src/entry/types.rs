@@ -59,6 +59,12 @@ pub trait ValueType {
     /// For [`Str`]: `*c` is NULL or points to a NUL-terminated string that stays valid while
     /// `c` is borrowed. The other types read nothing through `c`.
     unsafe fn value(c: &Self::C) -> CallResult<Value<'_>>;
+
+    /// The master's array as Reals, for the type whose set has a fast path
+    /// ([`Instance::set_reals`]); `None` for the others.
+    fn as_reals(_values: &[Self::C]) -> Option<&[f64]> {
+        None
+    }
 }
 
 /// One value type of the `fmi2Get<Type>Status` functions.
@@ -105,6 +111,10 @@ impl ValueType for Real {
 
     unsafe fn value(c: &Fmi2Real) -> CallResult<Value<'_>> {
         Ok(Value::Real(*c))
+    }
+
+    fn as_reals(values: &[Fmi2Real]) -> Option<&[f64]> {
+        Some(values)
     }
 }
 
