@@ -101,7 +101,7 @@ fn component_description(
 ) -> Result<fmi2_description::ModelDescription, Error> {
     use crate::system::{CONTROLLER, PLANT};
     let path = if let Some(ssp) = &scenario.fmus.system {
-        let system = ssp::LoadedSystem::load(ssp).map_err(Error::Fmu)?;
+        let system = ssp::LoadedSystem::load(ssp).map_err(Error::fmu)?;
         return system
             .fmu(component)
             .map(|f| f.description.clone())
@@ -218,7 +218,7 @@ pub fn prepare_run(
     // passive baseline, suspension measures or suspension figure.
     let suspension = match &scenario.fmus.system {
         Some(ssp) => ssp::LoadedSystem::load(ssp)
-            .map_err(Error::Fmu)?
+            .map_err(Error::fmu)?
             .fmu(crate::package::PLANT)
             .is_some(),
         None => true,
@@ -738,7 +738,7 @@ fn assemble_fmu(
     let fmu = Fmu::load(&args.path)?;
     // every category but the per-call trace; --fmi-logging adds that
     let mut slave =
-        fmi2_import::wiring::instantiate_for_run(&fmu, fmu.model_name()).map_err(Error::Fmu)?;
+        fmi2_import::wiring::instantiate_for_run(&fmu, fmu.model_name()).map_err(Error::fmu)?;
     if args.fmi_logging {
         slave
             .set_debug_logging(true, &[])
@@ -822,7 +822,7 @@ fn assemble_system(
     args: &SimulateArgs,
 ) -> Result<(Master<'static, fmi2_import::Slave>, Vec<String>, Defaults), Error> {
     use std::collections::BTreeMap;
-    let system = ssp::LoadedSystem::load(&args.path).map_err(Error::Fmu)?;
+    let system = ssp::LoadedSystem::load(&args.path).map_err(Error::fmu)?;
     let mut parameters: BTreeMap<String, BTreeMap<String, scenario::ParameterValue>> =
         BTreeMap::new();
     for (qualified, text) in &args.start_values {

@@ -26,6 +26,16 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// An FMU's or a system's fault, in the words of `e`.
+    pub fn fmu(e: impl std::fmt::Display) -> Error {
+        Error::Fmu(e.to_string())
+    }
+
+    /// A file that cannot be written, in the words of `e`.
+    pub fn output(e: impl std::fmt::Display) -> Error {
+        Error::Output(e.to_string())
+    }
+
     /// The message, whatever the variant.
     pub fn message(&self) -> &str {
         match self {
@@ -75,8 +85,10 @@ impl From<cosim::Interrupted> for Error {
 impl From<ssp::AssembleError> for Error {
     fn from(e: ssp::AssembleError) -> Error {
         match e {
-            ssp::AssembleError::Parameter(m) => Error::Scenario(m),
-            ssp::AssembleError::System(m) => Error::Fmu(m),
+            ssp::AssembleError::Parameter(_) => Error::Scenario(e.to_string()),
+            ssp::AssembleError::Instantiation(_) | ssp::AssembleError::Connection { .. } => {
+                Error::Fmu(e.to_string())
+            }
         }
     }
 }

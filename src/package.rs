@@ -93,7 +93,7 @@ pub fn write_system(dir: &Path) -> Result<PathBuf, Error> {
             stop_time: 10.0,
         },
     )
-    .map_err(Error::Output)?;
+    .map_err(Error::output)?;
     Ok(out)
 }
 
@@ -183,7 +183,7 @@ fn package_one(fmu: &EmbeddedFmu, dir: &Path) -> Result<PathBuf, Error> {
             ),
         ],
     )
-    .map_err(Error::Output)?;
+    .map_err(Error::output)?;
     Ok(out)
 }
 

@@ -161,6 +161,18 @@ pub enum AssembleError {
     Fmu(String),
 }
 
+impl AssembleError {
+    /// The scenario's fault, in the words of `e`.
+    pub fn scenario(e: impl std::fmt::Display) -> AssembleError {
+        AssembleError::Scenario(e.to_string())
+    }
+
+    /// An FMU's fault, in the words of `e`.
+    pub fn fmu(e: impl std::fmt::Display) -> AssembleError {
+        AssembleError::Fmu(e.to_string())
+    }
+}
+
 /// The scenario's fault stays the scenario's, an FMU's the FMU's.
 impl From<AssembleError> for Error {
     fn from(e: AssembleError) -> Error {
@@ -196,13 +208,15 @@ fn probe_feeds_through(fmus: &[&Fmu], component: usize, qualified: &str) -> bool
 pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, AssembleError> {
     use AssembleError::{Fmu as FmuFault, Scenario as ScenarioFault};
     if let Some(ssp) = &scenario.fmus.system {
-        let system = ssp::LoadedSystem::load(ssp).map_err(FmuFault)?;
+        let system = ssp::LoadedSystem::load(ssp).map_err(AssembleError::fmu)?;
         if active {
             // system_run's errors are the scenario's
             let run = system_run(&system, scenario).map_err(|e| ScenarioFault(e.to_string()))?;
             let master = system.assemble(&run).map_err(|e| match e {
-                ssp::AssembleError::Parameter(m) => ScenarioFault(m),
-                ssp::AssembleError::System(m) => FmuFault(m),
+                ssp::AssembleError::Parameter(_) => AssembleError::scenario(e),
+                ssp::AssembleError::Instantiation(_) | ssp::AssembleError::Connection { .. } => {
+                    AssembleError::fmu(e)
+                }
             })?;
             return Ok((master, run.setup));
         }
@@ -304,7 +318,7 @@ pub fn assemble_with(
 
     let mut components = Vec::new();
     for (fmu, name) in fmus.iter().zip(&names) {
-        let mut slave = instantiate_for_run(fmu, name).map_err(FmuFault)?;
+        let mut slave = instantiate_for_run(fmu, name).map_err(AssembleError::fmu)?;
         let mut params = if *name == PLANT {
             scenario.parameters.plant.clone()
         } else {
@@ -321,7 +335,7 @@ pub fn assemble_with(
                 ParameterValue::Boolean(active),
             );
         }
-        set_parameters(fmu, &mut slave, name, &params).map_err(ScenarioFault)?;
+        set_parameters(fmu, &mut slave, name, &params).map_err(AssembleError::scenario)?;
         components.push(Component {
             name: name.to_string(),
             simulator: slave,
@@ -364,12 +378,13 @@ pub fn assemble_with(
             &format!("{ctx}.from"),
         );
         let to = variable_ref(&fmus, &names, &c.to, Causality::Input, &format!("{ctx}.to"));
-        let (Ok(from), Ok(to)) = (from.clone(), to.clone()) else {
+        let (from, to) = match (from, to) {
+            (Ok(from), Ok(to)) => (from, to),
             // a connection to the controller in a passive run is skipped, not an error
-            if !active && (c.from.starts_with(CONTROLLER) || c.to.starts_with(CONTROLLER)) {
+            _ if !active && (c.from.starts_with(CONTROLLER) || c.to.starts_with(CONTROLLER)) => {
                 continue;
             }
-            return Err(ScenarioFault(from.err().or(to.err()).unwrap_or_default()));
+            (Err(e), _) | (_, Err(e)) => return Err(AssembleError::scenario(e)),
         };
         if from.2 != to.2 {
             return Err(ScenarioFault(format!(
@@ -445,7 +460,7 @@ pub fn assemble_with(
         }
         let (component, value_reference, kind) =
             variable_ref(&fmus, &names, &qualified, Causality::Output, &ctx)
-                .map_err(ScenarioFault)?;
+                .map_err(AssembleError::scenario)?;
         probes.push(Probe {
             component,
             value_reference,
@@ -464,7 +479,8 @@ pub fn assemble_with(
         }
         let ctx = format!("measure input {i}");
         let (component, value_reference, kind) =
-            variable_ref(&fmus, &names, qualified, Causality::Output, &ctx).map_err(FmuFault)?;
+            variable_ref(&fmus, &names, qualified, Causality::Output, &ctx)
+                .map_err(AssembleError::fmu)?;
         probes.push(Probe {
             component,
             value_reference,

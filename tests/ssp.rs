@@ -187,7 +187,7 @@ fn parameter_bindings_set_what_a_scenario_sets() {
 
 fn refused(ssp: &Path) -> String {
     match LoadedSystem::load(ssp) {
-        Err(e) => e,
+        Err(e) => e.to_string(),
         Ok(system) => match system_run(&system, &paper_bump(0.01))
             .map_err(|e| e.to_string())
             .and_then(|run| system.run(&run).map_err(|f| f.error.to_string()))
@@ -556,7 +556,13 @@ fn connector_names_that_would_collide_are_refused() {
         exposed: Some(exposed),
         stop_time: 1.0,
     };
-    let message = ssp::describe(&spec(&members, "b")).expect_err("a collision");
+    let error = ssp::describe(&spec(&members, "b")).expect_err("a collision");
+    assert!(
+        matches!(&error, ssp::Error::ConnectorNameClash { first, second, name }
+            if [first, second] == ["gap.width", "gap_width"] && name == "gap_width"),
+        "{error:?}"
+    );
+    let message = error.to_string();
     assert!(
         message.contains("gap.width") && message.contains("gap_width"),
         "{message}"

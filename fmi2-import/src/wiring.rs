@@ -2,10 +2,94 @@
 //! through the setter of the variable's type, the same-name wiring rule, feedthrough from the
 //! ModelStructure, instantiation for a run. Nothing here knows what the FMUs model.
 
-use crate::{Fmu, Slave};
-use fmi2_description::{Causality, ModelDescription, ValueKind};
+use crate::{Fmu, ImportError, Slave};
+use fmi2_description::{Causality, Initial, ModelDescription, ValueKind};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+
+/// Why a value, a parameter or a variable reference cannot be used on an FMU: each message is
+/// a whole line for the user, naming the variable and the rule.
+#[derive(Debug, thiserror::Error)]
+pub enum WiringError {
+    #[error("{model} has no variable '{name}'")]
+    NoVariable { model: String, name: String },
+    #[error("'{name}' of {model} is not a parameter (causality {causality:?})")]
+    NotAParameter {
+        name: String,
+        model: String,
+        causality: Causality,
+    },
+    #[error("'{name}' has no type the master knows")]
+    UnknownType { name: String },
+    #[error("'{name}' is {expected}")]
+    WrongType {
+        name: String,
+        expected: &'static str,
+    },
+    #[error("'{name}' is {expected}, and {value} is outside the 32-bit range")]
+    OutOfRange {
+        name: String,
+        expected: &'static str,
+        value: i64,
+    },
+    #[error("'{name}' is {causality:?} with initial {initial:?}: it cannot be given a value")]
+    NotSettable {
+        name: String,
+        causality: Causality,
+        initial: Option<Initial>,
+    },
+    #[error("'{name}' is {expected}; '{text}' is not one")]
+    NotParsed {
+        name: String,
+        expected: &'static str,
+        text: String,
+    },
+    /// `items`: each item as `name (value)`.
+    #[error("'{name}' is an Enumeration of {}; '{text}' is none of them", items.join(", "))]
+    NoSuchItem {
+        name: String,
+        items: Vec<String>,
+        text: String,
+    },
+    #[error("{context}: no component '{component}' (this run has {names:?})")]
+    NoComponent {
+        context: String,
+        component: String,
+        names: Vec<String>,
+    },
+    #[error("{context} = \"{qualified}\": expected \"component:variable\"")]
+    NotQualified { context: String, qualified: String },
+    #[error("{context} = \"{qualified}\": {model} has no {causality:?} '{variable}'")]
+    NoSuchVariable {
+        context: String,
+        qualified: String,
+        model: String,
+        causality: Causality,
+        variable: String,
+    },
+    #[error("{context} = \"{qualified}\": '{variable}' has no type the master knows")]
+    UntypedVariable {
+        context: String,
+        qualified: String,
+        variable: String,
+    },
+    /// A parameter (`parameters.<component>.<name>`) that cannot be set.
+    #[error("{key}: {reason}")]
+    Parameter {
+        key: String,
+        reason: Box<WiringError>,
+    },
+    /// A parameter's value that is not one of its variable's type.
+    #[error("{key} = {value}: {reason}")]
+    ParameterValue {
+        key: String,
+        value: ParameterValue,
+        reason: Box<WiringError>,
+    },
+    /// The FMU refused a call (a set, an instantiation).
+    #[error("{0}")]
+    Fmu(#[from] ImportError),
+}
 
 /// A parameter value from a scenario file or an SSP parameter binding.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,23 +122,34 @@ pub fn set_parameters(
     slave: &mut Slave,
     component: &str,
     values: &BTreeMap<String, ParameterValue>,
-) -> Result<(), String> {
+) -> Result<(), WiringError> {
     for (name, value) in values {
-        let key = format!("parameters.{component}.{name}");
-        let variable = fmu
-            .description
-            .variable_by_name(name)
-            .ok_or_else(|| format!("{key}: {} has no variable '{name}'", fmu.model_name()))?;
+        let key = || format!("parameters.{component}.{name}");
+        let of_key = |reason: WiringError| WiringError::Parameter {
+            key: key(),
+            reason: Box::new(reason),
+        };
+        let variable = fmu.description.variable_by_name(name).ok_or_else(|| {
+            of_key(WiringError::NoVariable {
+                model: fmu.model_name().to_string(),
+                name: name.clone(),
+            })
+        })?;
         if variable.causality != Causality::Parameter {
-            return Err(format!(
-                "{key}: '{name}' of {} is not a parameter (causality {:?})",
-                fmu.model_name(),
-                variable.causality
-            ));
+            return Err(of_key(WiringError::NotAParameter {
+                name: name.clone(),
+                model: fmu.model_name().to_string(),
+                causality: variable.causality,
+            }));
         }
-        let typed = typed_value(&fmu.description, name, value)
-            .map_err(|e| format!("{key} = {value}: {e}"))?;
-        set_value(slave, variable.value_reference, &typed).map_err(|e| format!("{key}: {e}"))?;
+        let typed = typed_value(&fmu.description, name, value).map_err(|reason| {
+            WiringError::ParameterValue {
+                key: key(),
+                value: value.clone(),
+                reason: Box::new(reason),
+            }
+        })?;
+        set_value(slave, variable.value_reference, &typed).map_err(of_key)?;
     }
     Ok(())
 }
@@ -66,10 +161,8 @@ pub fn typed_value(
     md: &ModelDescription,
     name: &str,
     value: &ParameterValue,
-) -> Result<cosim::Value, String> {
-    let v = md
-        .variable_by_name(name)
-        .ok_or_else(|| format!("{} has no variable '{name}'", md.model_name))?;
+) -> Result<cosim::Value, WiringError> {
+    let v = variable(md, name)?;
     let is_enumeration = v.enumeration.is_some();
     let expected = match v.kind() {
         Some(ValueKind::Real) => "a Real (a number)",
@@ -77,9 +170,12 @@ pub fn typed_value(
         Some(ValueKind::Integer) => "an Integer (a whole number, no decimal point)",
         Some(ValueKind::Boolean) => "a Boolean (true or false)",
         Some(ValueKind::String) => "a String (in quotes)",
-        None => return Err(format!("'{name}' has no type the master knows")),
+        None => return Err(unknown_type(name)),
     };
-    let wrong = || format!("'{name}' is {expected}");
+    let wrong = || WiringError::WrongType {
+        name: name.to_string(),
+        expected,
+    };
     match (v.kind(), value) {
         (Some(ValueKind::Real), ParameterValue::Real(x)) if x.is_finite() => {
             Ok(cosim::Value::Real(*x))
@@ -87,7 +183,11 @@ pub fn typed_value(
         (Some(ValueKind::Real), ParameterValue::Integer(i)) => Ok(cosim::Value::Real(*i as f64)),
         (Some(ValueKind::Integer), ParameterValue::Integer(i)) => i32::try_from(*i)
             .map(cosim::Value::Integer)
-            .map_err(|_| format!("{}, and {i} is outside the 32-bit range", wrong())),
+            .map_err(|_| WiringError::OutOfRange {
+                name: name.to_string(),
+                expected,
+                value: *i,
+            }),
         (Some(ValueKind::Integer), ParameterValue::String(item)) if is_enumeration => {
             parse_value(md, name, item)
         }
@@ -159,36 +259,67 @@ pub fn feeds_through(fmu: &Fmu, name: &str) -> bool {
     }
 }
 
-pub fn component_index(names: &[&str], component: &str, context: &str) -> Result<usize, String> {
+pub fn component_index(
+    names: &[&str],
+    component: &str,
+    context: &str,
+) -> Result<usize, WiringError> {
     names
         .iter()
         .position(|n| *n == component)
-        .ok_or_else(|| format!("{context}: no component '{component}' (this run has {names:?})"))
+        .ok_or_else(|| WiringError::NoComponent {
+            context: context.to_string(),
+            component: component.to_string(),
+            names: names.iter().map(|n| n.to_string()).collect(),
+        })
+}
+
+fn variable<'m>(
+    md: &'m ModelDescription,
+    name: &str,
+) -> Result<&'m fmi2_description::ScalarVariable, WiringError> {
+    md.variable_by_name(name)
+        .ok_or_else(|| WiringError::NoVariable {
+            model: md.model_name.clone(),
+            name: name.to_string(),
+        })
+}
+
+fn unknown_type(name: &str) -> WiringError {
+    WiringError::UnknownType {
+        name: name.to_string(),
+    }
 }
 
 /// A value for variable `name` of `md` from its text (`--set name=text`), parsed by the
 /// variable's declared type: a finite Real; an Integer; an Enumeration's item value or item
 /// name; a Boolean as true/false/1/0; a String as it is. Only what may be given a value before
 /// a run qualifies: parameters, inputs, and variables with initial = exact or approx.
-pub fn parse_value(md: &ModelDescription, name: &str, text: &str) -> Result<cosim::Value, String> {
-    let v = md
-        .variable_by_name(name)
-        .ok_or_else(|| format!("{} has no variable '{name}'", md.model_name))?;
+pub fn parse_value(
+    md: &ModelDescription,
+    name: &str,
+    text: &str,
+) -> Result<cosim::Value, WiringError> {
+    let v = variable(md, name)?;
     let settable = matches!(v.causality, Causality::Parameter | Causality::Input)
         || matches!(
             v.effective_initial(),
             Some(fmi2_description::Initial::Exact | fmi2_description::Initial::Approx)
         );
     if !settable {
-        return Err(format!(
-            "'{name}' is {:?} with initial {:?}: it cannot be given a value",
-            v.causality,
-            v.effective_initial()
-        ));
+        return Err(WiringError::NotSettable {
+            name: name.to_string(),
+            causality: v.causality,
+            initial: v.effective_initial(),
+        });
     }
     let text = text.trim();
     let kind = v.kind();
-    let wrong = |expected: &str| format!("'{name}' is {expected}; '{text}' is not one");
+    let wrong = |expected: &'static str| WiringError::NotParsed {
+        name: name.to_string(),
+        expected,
+        text: text.to_string(),
+    };
     match kind {
         Some(ValueKind::Real) => text
             .parse::<f64>()
@@ -214,16 +345,14 @@ pub fn parse_value(md: &ModelDescription, name: &str, text: &str) -> Result<cosi
                     .iter()
                     .find(|i| i.name == text)
                     .map(|i| cosim::Value::Integer(i.value))
-                    .ok_or_else(|| {
-                        let names: Vec<String> = items
+                    .ok_or_else(|| WiringError::NoSuchItem {
+                        name: name.to_string(),
+                        items: items
                             .items
                             .iter()
                             .map(|i| format!("{} ({})", i.name, i.value))
-                            .collect();
-                        format!(
-                            "'{name}' is an Enumeration of {}; '{text}' is none of them",
-                            names.join(", ")
-                        )
+                            .collect(),
+                        text: text.to_string(),
                     }),
                 None => Err(wrong("an Integer")),
             }
@@ -234,7 +363,7 @@ pub fn parse_value(md: &ModelDescription, name: &str, text: &str) -> Result<cosi
             _ => Err(wrong("a Boolean (true, false, 1 or 0)")),
         },
         Some(ValueKind::String) => Ok(cosim::Value::String(text.to_string())),
-        None => Err(format!("'{name}' has no type the master knows")),
+        None => Err(unknown_type(name)),
     }
 }
 
@@ -243,7 +372,7 @@ pub fn set_value(
     slave: &mut Slave,
     value_reference: u32,
     value: &cosim::Value,
-) -> Result<(), String> {
+) -> Result<(), WiringError> {
     let vr = [value_reference];
     let result = match value {
         cosim::Value::Real(x) => slave.set_real(&vr, &[*x]),
@@ -251,7 +380,7 @@ pub fn set_value(
         cosim::Value::Boolean(b) => slave.set_boolean(&vr, &[*b]),
         cosim::Value::String(s) => slave.set_string(&vr, std::slice::from_ref(s)),
     };
-    result.map(drop).map_err(|e| e.to_string())
+    result.map(drop).map_err(WiringError::Fmu)
 }
 
 /// The engine's type of a variable (an Enumeration travels as an Integer).
@@ -271,31 +400,38 @@ pub fn variable_ref(
     qualified: &str,
     causality: Causality,
     context: &str,
-) -> Result<(usize, u32, cosim::Kind), String> {
-    let (component, variable) = qualified
-        .split_once(':')
-        .ok_or_else(|| format!("{context} = \"{qualified}\": expected \"component:variable\""))?;
+) -> Result<(usize, u32, cosim::Kind), WiringError> {
+    let (component, variable) =
+        qualified
+            .split_once(':')
+            .ok_or_else(|| WiringError::NotQualified {
+                context: context.to_string(),
+                qualified: qualified.to_string(),
+            })?;
     let c = component_index(names, component, context)?;
     let v = fmus[c]
         .description
         .variable_by_name(variable)
         .filter(|v| v.causality == causality)
-        .ok_or_else(|| {
-            format!(
-                "{context} = \"{qualified}\": {} has no {causality:?} '{variable}'",
-                fmus[c].model_name()
-            )
+        .ok_or_else(|| WiringError::NoSuchVariable {
+            context: context.to_string(),
+            qualified: qualified.to_string(),
+            model: fmus[c].model_name().to_string(),
+            causality,
+            variable: variable.to_string(),
         })?;
-    let kind = kind_of(v.kind()).ok_or_else(|| {
-        format!("{context} = \"{qualified}\": '{variable}' has no type the master knows")
+    let kind = kind_of(v.kind()).ok_or_else(|| WiringError::UntypedVariable {
+        context: context.to_string(),
+        qualified: qualified.to_string(),
+        variable: variable.to_string(),
     })?;
     Ok((c, v.value_reference, kind))
 }
 
 /// Instantiates `fmu` as `name` with every log category on but the per-call trace, which
 /// would cost more than the step itself.
-pub fn instantiate_for_run(fmu: &Fmu, name: &str) -> Result<Slave, String> {
-    let mut slave = fmu.instantiate(name, true).map_err(|e| e.to_string())?;
+pub fn instantiate_for_run(fmu: &Fmu, name: &str) -> Result<Slave, ImportError> {
+    let mut slave = fmu.instantiate(name, true)?;
     let categories: Vec<String> = fmu
         .description
         .log_category_names()
@@ -308,8 +444,7 @@ pub fn instantiate_for_run(fmu: &Fmu, name: &str) -> Result<Slave, String> {
         let names: Vec<&str> = categories.iter().map(String::as_str).collect();
         slave
             .set_debug_logging(false, &[])
-            .and_then(|_| slave.set_debug_logging(true, &names))
-            .map_err(|e| e.to_string())?;
+            .and_then(|_| slave.set_debug_logging(true, &names))?;
     }
     Ok(slave)
 }

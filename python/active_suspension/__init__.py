@@ -86,7 +86,10 @@ def scenarios() -> List[str]:
 
 def fmu_dir() -> str:
     """The folder the runs load the FMUs from, written on first use: ``$SUSPENSION_FMU_DIR``
-    when set, else ``active-suspension/<version>-<hash>/`` in the user's cache."""
+    when set, else ``active-suspension/<version>-<hash>/`` in the user's cache.
+
+    Raises:
+        FmuError: the FMUs cannot be written there."""
     return _native.fmu_dir()
 
 
@@ -235,7 +238,8 @@ def run(
 
     Raises:
         ScenarioError: an unknown scenario, a bad key or value, a bad argument.
-        FmuError: an FMU that does not load or instantiate.
+        FmuError: an FMU that does not load or instantiate, or our FMUs that cannot be
+            written to their cache folder.
         SimulationError: a run that stopped before its end; ``error.result`` holds what it
             made up to there.
     """

@@ -71,15 +71,15 @@ impl Error {
     }
 }
 
-/// The application's error as the exception of its variant. An output that cannot be written
-/// has no exception of its own in the Python API: it is a SimulationError, as a run that could
-/// not finish its work.
+/// The application's error as the exception of its variant. The only files the Python API
+/// writes are the FMUs, into their cache folder on first use (`fmu_dir`): not written, they
+/// cannot be loaded, which is an FmuError, from `fmu_dir` and from a run alike.
 impl From<AppError> for Error {
     fn from(e: AppError) -> Error {
         let kind = match &e {
             AppError::Scenario(_) => Kind::Scenario,
-            AppError::Fmu(_) => Kind::Fmu,
-            AppError::Simulation(_) | AppError::Output(_) => Kind::Simulation,
+            AppError::Fmu(_) | AppError::Output(_) => Kind::Fmu,
+            AppError::Simulation(_) => Kind::Simulation,
         };
         Error {
             kind,
@@ -507,9 +507,8 @@ fn scenarios() -> Vec<&'static str> {
 #[pyfunction]
 fn fmu_dir(py: Python<'_>) -> PyResult<String> {
     let dir = py.detach(active_suspension::package::default_fmu_dir);
-    // the FMUs not written is an FmuError, as the runs that lack them say
-    dir.map(|d| d.display().to_string())
-        .map_err(|e| FmuError::new_err(e.to_string()))
+    // the FMUs not written is an FmuError, as the runs that lack them say (`From<AppError>`)
+    Ok(dir.map_err(Error::from)?.display().to_string())
 }
 
 #[pymodule]

@@ -11,8 +11,9 @@ use cosim::{Component, Connection, External, Failure, Kind, Master, Probe, Resul
 use fmi2_description::{Causality, ModelDescription, ValueKind};
 use fmi2_import::wiring::{
     feeds_through, instantiate_for_run, kind_of, same_name_links, set_parameters, ParameterValue,
+    WiringError,
 };
-use fmi2_import::{Fmu, Slave};
+use fmi2_import::{Fmu, ImportError, Slave};
 use ssd::{
     Component as SsdComponent, Connection as SsdConnection, Connector, Connectors, Elements, Empty,
     RealType, System, SystemStructureDescription, Unit, Units,
@@ -57,18 +58,130 @@ pub fn system_connector_name(variable: &str) -> String {
     }
 }
 
+/// Why an SSP archive cannot be read or written, or does not describe a system this master
+/// runs. Each message is a whole line for the user and names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("{}: {reason}", path.display())]
+    File {
+        path: PathBuf,
+        reason: std::io::Error,
+    },
+    #[error("{}: not a zip archive: {reason}", path.display())]
+    NotZip {
+        path: PathBuf,
+        reason: zip::result::ZipError,
+    },
+    #[error("{}: no {entry} in the archive: {reason}", path.display())]
+    NoEntry {
+        path: PathBuf,
+        entry: String,
+        reason: zip::result::ZipError,
+    },
+    #[error("{}: {entry}: {reason}", path.display())]
+    Entry {
+        path: PathBuf,
+        entry: String,
+        reason: std::io::Error,
+    },
+    #[error("{}: {reason}", path.display())]
+    ZipWrite {
+        path: PathBuf,
+        reason: zip::result::ZipError,
+    },
+    /// `what`: the file, or the document in an archive.
+    #[error("{what}: {reason}")]
+    NotUtf8 {
+        what: String,
+        reason: std::string::FromUtf8Error,
+    },
+    #[error("{}: {reason}", path.display())]
+    ModelDescription {
+        path: PathBuf,
+        reason: Box<fmi2_description::DescriptionError>,
+    },
+    #[error("{}: {reason}", path.display())]
+    Xml {
+        path: PathBuf,
+        reason: Box<ssd::XmlError>,
+    },
+    /// A parameter file of a binding (its context names the archive and the binding).
+    #[error("{0}")]
+    ParameterXml(Box<ssd::XmlError>),
+    #[error("SystemStructure.ssd: {0}")]
+    XmlWrite(Box<quick_xml::SeError>),
+    #[error("no member declares a DefaultExperiment stepSize, which the system's fixed-step master needs")]
+    NoStepSize,
+    #[error("{}: not a file", .0.display())]
+    NotAFile(PathBuf),
+    #[error("system connectors for '{first}' and '{second}' would both be named '{name}'")]
+    ConnectorNameClash {
+        first: String,
+        second: String,
+        name: String,
+    },
+    #[error("{}: SSP version '{version}'; this master reads SSP 1.x", path.display())]
+    Version { path: PathBuf, version: String },
+    /// What a flat system of FMI 2.0 CS FMUs does not have.
+    #[error("{}: {what}; this master runs flat systems of FMI 2.0 CS FMUs", path.display())]
+    NotFlat { path: PathBuf, what: String },
+    #[error("{}: component '{component}': source '{reference}' is outside the archive; only sources inside it are supported", path.display())]
+    SourceOutside {
+        path: PathBuf,
+        component: String,
+        reference: String,
+    },
+    #[error("cannot create a directory to unpack into: {0}")]
+    Unpack(std::io::Error),
+    #[error("{}: component '{component}' ({entry}): {reason}", path.display())]
+    Component {
+        path: PathBuf,
+        component: String,
+        entry: String,
+        reason: Box<ImportError>,
+    },
+    #[error("{context}: parameter mappings are not supported")]
+    ParameterMapping { context: String },
+    #[error(
+        "{context}: parameter '{name}' is Binary or has no value (Binary values are not supported)"
+    )]
+    ParameterWithoutValue { context: String, name: String },
+}
+
+fn file_error(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |reason| Error::File {
+        path: path.to_path_buf(),
+        reason,
+    }
+}
+
+fn utf8(bytes: Vec<u8>, what: impl std::fmt::Display) -> Result<String, Error> {
+    String::from_utf8(bytes).map_err(|reason| Error::NotUtf8 {
+        what: what.to_string(),
+        reason,
+    })
+}
+
 /// One file of a zip archive.
-pub fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, String> {
-    let file = std::fs::File::open(archive).map_err(|e| format!("{}: {e}", archive.display()))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| format!("{}: not a zip archive: {e}", archive.display()))?;
-    let mut entry = zip
-        .by_name(name)
-        .map_err(|e| format!("{}: no {name} in the archive: {e}", archive.display()))?;
+pub fn read_entry(archive: &Path, name: &str) -> Result<Vec<u8>, Error> {
+    let file = std::fs::File::open(archive).map_err(file_error(archive))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|reason| Error::NotZip {
+        path: archive.to_path_buf(),
+        reason,
+    })?;
+    let mut entry = zip.by_name(name).map_err(|reason| Error::NoEntry {
+        path: archive.to_path_buf(),
+        entry: name.to_string(),
+        reason,
+    })?;
     let mut bytes = Vec::new();
     entry
         .read_to_end(&mut bytes)
-        .map_err(|e| format!("{}: {name}: {e}", archive.display()))?;
+        .map_err(|reason| Error::Entry {
+            path: archive.to_path_buf(),
+            entry: name.to_string(),
+            reason,
+        })?;
     Ok(bytes)
 }
 
@@ -111,13 +224,16 @@ pub struct SystemSpec<'a> {
 /// system inputs, the exposed component's outputs system outputs, each named by
 /// [`system_connector_name`]. OMSimulator's fixed-step master steps by the members' default
 /// experiment step (the smallest `DefaultExperiment stepSize` they declare).
-pub fn describe(spec: &SystemSpec) -> Result<SystemStructureDescription, String> {
+pub fn describe(spec: &SystemSpec) -> Result<SystemStructureDescription, Error> {
     let (members, stop_time) = (spec.members, spec.stop_time);
     let mut descriptions = Vec::new();
     for (name, path) in members {
         let xml = read_entry(path, "modelDescription.xml")?;
-        let xml = String::from_utf8(xml).map_err(|e| format!("{}: {e}", path.display()))?;
-        let md = ModelDescription::parse(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let xml = utf8(xml, path.display())?;
+        let md = ModelDescription::parse(&xml).map_err(|reason| Error::ModelDescription {
+            path: path.to_path_buf(),
+            reason: Box::new(reason),
+        })?;
         descriptions.push((name.clone(), path, md));
     }
     // units the SSD can define (with SI exponents), first definition wins
@@ -138,10 +254,7 @@ pub fn describe(spec: &SystemSpec) -> Result<SystemStructureDescription, String>
         .filter_map(|(_, _, md)| md.default_experiment.as_ref().and_then(|d| d.step_size))
         .filter(|h| h.is_finite() && *h > 0.0)
         .reduce(f64::min)
-        .ok_or_else(|| {
-            "no member declares a DefaultExperiment stepSize, which the system's fixed-step master needs"
-                .to_string()
-        })?;
+        .ok_or(Error::NoStepSize)?;
 
     let mds: Vec<&ModelDescription> = descriptions.iter().map(|d| &d.2).collect();
     let links = same_name_links(&mds);
@@ -208,7 +321,7 @@ pub fn describe(spec: &SystemSpec) -> Result<SystemStructureDescription, String>
         }
         let file = path
             .file_name()
-            .ok_or_else(|| format!("{}: not a file", path.display()))?
+            .ok_or_else(|| Error::NotAFile(path.to_path_buf()))?
             .to_string_lossy();
         components.push(SsdComponent {
             name: name.clone(),
@@ -226,10 +339,11 @@ pub fn describe(spec: &SystemSpec) -> Result<SystemStructureDescription, String>
         .chain(system_outputs.iter().map(|(v, c)| (v, c)));
     for (variable, c) in variables {
         if let Some(other) = named.insert(c.name.clone(), variable.clone()) {
-            return Err(format!(
-                "system connectors for '{other}' and '{variable}' would both be named '{}'",
-                c.name
-            ));
+            return Err(Error::ConnectorNameClash {
+                first: other,
+                second: variable.clone(),
+                name: c.name.clone(),
+            });
         }
     }
     let mut system_connectors: Vec<Connector> = system_inputs.into_values().collect();
@@ -267,12 +381,15 @@ pub fn describe(spec: &SystemSpec) -> Result<SystemStructureDescription, String>
 }
 
 /// Writes an `.ssp`: the SSD and each member's `.fmu` under `resources/`.
-pub fn write(out: &Path, spec: &SystemSpec) -> Result<(), String> {
+pub fn write(out: &Path, spec: &SystemSpec) -> Result<(), Error> {
     let members = spec.members;
     let description = describe(spec)?;
     let mut entries = vec![(
         "SystemStructure.ssd".to_string(),
-        description.to_xml()?.into_bytes(),
+        description
+            .to_xml()
+            .map_err(|e| Error::XmlWrite(Box::new(e)))?
+            .into_bytes(),
     )];
     for (component, (_, path)) in description
         .system
@@ -281,46 +398,78 @@ pub fn write(out: &Path, spec: &SystemSpec) -> Result<(), String> {
         .flat_map(|e| &e.components)
         .zip(members)
     {
-        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes = std::fs::read(path).map_err(file_error(path))?;
         entries.push((component.source.clone(), bytes));
     }
     write_zip(out, &entries)
 }
 
 /// Writes a zip archive of (name, bytes), deflated.
-pub fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), Error> {
+    let file = std::fs::File::create(path).map_err(file_error(path))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
+    let zip_error = |reason| Error::ZipWrite {
+        path: path.to_path_buf(),
+        reason,
+    };
     for (name, bytes) in entries {
-        zip.start_file(name.as_str(), options)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        zip.write_all(bytes)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        zip.start_file(name.as_str(), options).map_err(zip_error)?;
+        zip.write_all(bytes).map_err(file_error(path))?;
     }
-    zip.finish()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    zip.finish().map_err(zip_error)?;
     Ok(())
 }
 
 /// Why a system could not be assembled for a run.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum AssembleError {
     /// A parameter value the run sets that its variable refuses (unknown, of another type,
     /// out of range).
     #[error("{0}")]
-    Parameter(String),
-    /// The system itself: its FMUs, connections, or inputs without a signal.
+    Parameter(WiringError),
+    /// A component that does not instantiate.
     #[error("{0}")]
-    System(String),
+    Instantiation(#[from] ImportError),
+    /// A connection of the system that cannot be made.
+    #[error("connection {label}: {reason}")]
+    Connection {
+        label: String,
+        reason: ConnectionError,
+    },
 }
 
-impl From<String> for AssembleError {
-    fn from(message: String) -> Self {
-        AssembleError::System(message)
-    }
+/// What is wrong with one connection of a system.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConnectionError {
+    #[error("transformations on connections are not supported")]
+    Transformed,
+    #[error("connection names component '{0}', which the system does not have")]
+    NoComponent(String),
+    #[error("component '{component}' ({model}) has no {causality:?} '{variable}'")]
+    NoVariable {
+        component: String,
+        model: String,
+        causality: Causality,
+        variable: String,
+    },
+    #[error("{component}.{variable} has no type the master knows")]
+    Untyped { component: String, variable: String },
+    #[error("joins a {output:?} output to a {input:?} input")]
+    KindMismatch { output: Kind, input: Kind },
+    #[error("the system has no input connector '{0}'")]
+    NoInputConnector(String),
+    #[error("system input '{connector}' has no signal (this run drives {driven:?})")]
+    Undriven {
+        connector: String,
+        driven: Vec<String>,
+    },
+    #[error("a system input drives Real inputs only; '{connector}' is {kind:?}")]
+    NotReal { connector: String, kind: Kind },
+    #[error("joins two connectors of the system itself")]
+    SystemToSystem,
 }
 
 /// A signal driving one system input connector during [`LoadedSystem::run`].
@@ -353,14 +502,14 @@ pub struct LoadedSystem {
     _unpacked: tempfile::TempDir,
 }
 
-fn refuse(path: &Path, what: &str) -> String {
-    format!(
-        "{}: {what}; this master runs flat systems of FMI 2.0 CS FMUs",
-        path.display()
-    )
+fn refuse(path: &Path, what: impl Into<String>) -> Error {
+    Error::NotFlat {
+        path: path.to_path_buf(),
+        what: what.into(),
+    }
 }
 
-fn parameter_value(p: &ssd::Parameter, context: &str) -> Result<ParameterValue, String> {
+fn parameter_value(p: &ssd::Parameter, context: &str) -> Result<ParameterValue, Error> {
     if let Some(r) = &p.real {
         Ok(ParameterValue::Real(r.value))
     } else if let Some(i) = &p.integer {
@@ -371,25 +520,26 @@ fn parameter_value(p: &ssd::Parameter, context: &str) -> Result<ParameterValue, 
         // an Enumeration's value in SSP is its item's name
         Ok(ParameterValue::String(text.value.clone()))
     } else {
-        Err(format!(
-            "{context}: parameter '{}' is Binary or has no value (Binary values are not supported)",
-            p.name
-        ))
+        Err(Error::ParameterWithoutValue {
+            context: context.to_string(),
+            name: p.name.clone(),
+        })
     }
 }
 
 impl LoadedSystem {
-    pub fn load(path: &Path) -> Result<LoadedSystem, String> {
+    pub fn load(path: &Path) -> Result<LoadedSystem, Error> {
         let xml = read_entry(path, "SystemStructure.ssd")?;
-        let xml = String::from_utf8(xml).map_err(|e| format!("{}: {e}", path.display()))?;
-        let description = SystemStructureDescription::parse(&xml)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let xml = utf8(xml, path.display())?;
+        let description = SystemStructureDescription::parse(&xml).map_err(|reason| Error::Xml {
+            path: path.to_path_buf(),
+            reason: Box::new(reason),
+        })?;
         if !description.version.starts_with("1.") {
-            return Err(format!(
-                "{}: SSP version '{}'; this master reads SSP 1.x",
-                path.display(),
-                description.version
-            ));
+            return Err(Error::Version {
+                path: path.to_path_buf(),
+                version: description.version.clone(),
+            });
         }
         let system = &description.system;
         if system.signal_dictionaries.is_some() {
@@ -405,36 +555,38 @@ impl LoadedSystem {
         let unpacked = tempfile::Builder::new()
             .prefix("ssp-")
             .tempdir()
-            .map_err(|e| format!("cannot create a directory to unpack into: {e}"))?;
+            .map_err(Error::Unpack)?;
         let mut components = Vec::new();
         for (i, c) in elements.components.iter().enumerate() {
             let mime = c.mime_type.as_deref().unwrap_or(ssd::FMU_TYPE);
             if mime != ssd::FMU_TYPE {
                 return Err(refuse(
                     path,
-                    &format!("component '{}' is of type '{mime}', not an FMU", c.name),
+                    format!("component '{}' is of type '{mime}', not an FMU", c.name),
                 ));
             }
             if c.implementation.as_deref() == Some("ModelExchange") {
                 return Err(refuse(
                     path,
-                    &format!("component '{}' asks for Model Exchange", c.name),
+                    format!("component '{}' asks for Model Exchange", c.name),
                 ));
             }
             let source = c.source.trim_start_matches("./");
             if source.contains("://") || source.starts_with('/') {
-                return Err(format!(
-                    "{}: component '{}': source '{}' is outside the archive; only sources inside it are supported",
-                    path.display(),
-                    c.name,
-                    c.source
-                ));
+                return Err(Error::SourceOutside {
+                    path: path.to_path_buf(),
+                    component: c.name.clone(),
+                    reference: c.source.clone(),
+                });
             }
             let bytes = read_entry(path, source)?;
             let file = unpacked.path().join(format!("{i}.fmu"));
-            std::fs::write(&file, bytes).map_err(|e| format!("{}: {e}", file.display()))?;
-            let fmu = Fmu::load(&file).map_err(|e| {
-                format!("{}: component '{}' ({source}): {e}", path.display(), c.name)
+            std::fs::write(&file, bytes).map_err(file_error(&file))?;
+            let fmu = Fmu::load(&file).map_err(|reason| Error::Component {
+                path: path.to_path_buf(),
+                component: c.name.clone(),
+                entry: source.to_string(),
+                reason: Box::new(reason),
             })?;
             components.push((c.name.clone(), fmu));
         }
@@ -449,13 +601,16 @@ impl LoadedSystem {
                     owner.unwrap_or("the system")
                 );
                 if b.mapping.is_some() {
-                    return Err(format!("{context}: parameter mappings are not supported"));
+                    return Err(Error::ParameterMapping { context });
                 }
                 let mut sets = Vec::new();
                 if let Some(source) = &b.source {
                     let xml = read_entry(path, source.trim_start_matches("./"))?;
-                    let xml = String::from_utf8(xml).map_err(|e| format!("{context}: {e}"))?;
-                    sets.push(ssd::ParameterSet::parse(&xml, &context)?);
+                    let xml = utf8(xml, &context)?;
+                    sets.push(
+                        ssd::ParameterSet::parse(&xml, &context)
+                            .map_err(|e| Error::ParameterXml(Box::new(e)))?,
+                    );
                 }
                 if let Some(v) = &b.values {
                     sets.push(v.set.clone());
@@ -523,7 +678,7 @@ impl LoadedSystem {
     }
 
     fn assemble_inner(&self, run: &SystemRun) -> Result<Master<'static, Slave>, AssembleError> {
-        use AssembleError::System;
+        use ConnectionError as Fault;
         let system = &self.description.system;
         let mut components = Vec::new();
         for (name, fmu) in &self.components {
@@ -549,23 +704,25 @@ impl LoadedSystem {
         let variable = |component: &str,
                         name: &str,
                         causality: Causality|
-         -> Result<(usize, u32, Kind), String> {
-            let i = self.index(component).ok_or_else(|| {
-                format!("connection names component '{component}', which the system does not have")
-            })?;
+         -> Result<(usize, u32, Kind), ConnectionError> {
+            let i = self
+                .index(component)
+                .ok_or_else(|| Fault::NoComponent(component.to_string()))?;
             let fmu = &self.components[i].1;
             let v = fmu
                 .description
                 .variable_by_name(name)
                 .filter(|v| v.causality == causality)
-                .ok_or_else(|| {
-                    format!(
-                        "component '{component}' ({}) has no {causality:?} '{name}'",
-                        fmu.model_name()
-                    )
+                .ok_or_else(|| Fault::NoVariable {
+                    component: component.to_string(),
+                    model: fmu.model_name().to_string(),
+                    causality,
+                    variable: name.to_string(),
                 })?;
-            let kind = kind_of(v.kind())
-                .ok_or_else(|| format!("{component}.{name} has no type the master knows"))?;
+            let kind = kind_of(v.kind()).ok_or_else(|| Fault::Untyped {
+                component: component.to_string(),
+                variable: name.to_string(),
+            })?;
             Ok((i, v.value_reference, kind))
         };
         let mut connections = Vec::new();
@@ -580,6 +737,10 @@ impl LoadedSystem {
                 c.end_element.as_deref().unwrap_or(&system.name),
                 c.end_connector
             );
+            let at = |reason: ConnectionError| AssembleError::Connection {
+                label: label.clone(),
+                reason,
+            };
             let transformed = c
                 .linear_transformation
                 .as_ref()
@@ -589,23 +750,18 @@ impl LoadedSystem {
                 || c.integer_mapping.is_some()
                 || c.enumeration_mapping.is_some()
             {
-                return Err(System(format!(
-                    "connection {label}: transformations on connections are not supported"
-                )));
+                return Err(at(Fault::Transformed));
             }
             match (&c.start_element, &c.end_element) {
                 (Some(from), Some(to)) => {
                     let source = variable(from, &c.start_connector, Causality::Output);
                     let target = variable(to, &c.end_connector, Causality::Input);
-                    let (source, target) = (
-                        source.map_err(|e| format!("connection {label}: {e}"))?,
-                        target.map_err(|e| format!("connection {label}: {e}"))?,
-                    );
+                    let (source, target) = (source.map_err(at)?, target.map_err(at)?);
                     if source.2 != target.2 {
-                        return Err(System(format!(
-                            "connection {label}: joins a {:?} output to a {:?} input",
-                            source.2, target.2
-                        )));
+                        return Err(at(Fault::KindMismatch {
+                            output: source.2,
+                            input: target.2,
+                        }));
                     }
                     connections.push(Connection {
                         from: (source.0, source.1),
@@ -620,30 +776,24 @@ impl LoadedSystem {
                 }
                 (None, Some(to)) => {
                     if !declared_inputs.contains(&c.start_connector.as_str()) {
-                        return Err(System(format!(
-                            "connection {label}: the system has no input connector '{}'",
-                            c.start_connector
-                        )));
+                        return Err(at(Fault::NoInputConnector(c.start_connector.clone())));
                     }
                     let found = run.inputs.iter().find(|i| i.connector == c.start_connector);
                     if found.is_none() && run.leave_undriven_inputs {
                         continue;
                     }
                     let Some(input) = found else {
-                        let driven: Vec<&str> =
-                            run.inputs.iter().map(|i| i.connector.as_str()).collect();
-                        return Err(System(format!(
-                            "connection {label}: system input '{}' has no signal (this run drives {driven:?})",
-                            c.start_connector
-                        )));
+                        return Err(at(Fault::Undriven {
+                            connector: c.start_connector.clone(),
+                            driven: run.inputs.iter().map(|i| i.connector.clone()).collect(),
+                        }));
                     };
-                    let target = variable(to, &c.end_connector, Causality::Input)
-                        .map_err(|e| format!("connection {label}: {e}"))?;
+                    let target = variable(to, &c.end_connector, Causality::Input).map_err(at)?;
                     if target.2 != Kind::Real {
-                        return Err(System(format!(
-                            "connection {label}: a system input drives Real inputs only; '{}' is {:?}",
-                            c.end_connector, target.2
-                        )));
+                        return Err(at(Fault::NotReal {
+                            connector: c.end_connector.clone(),
+                            kind: target.2,
+                        }));
                     }
                     let target = (target.0, target.1);
                     let signal = input.signal.clone();
@@ -660,8 +810,8 @@ impl LoadedSystem {
                     });
                 }
                 (Some(from), None) => {
-                    let source = variable(from, &c.start_connector, Causality::Output)
-                        .map_err(|e| format!("connection {label}: {e}"))?;
+                    let source =
+                        variable(from, &c.start_connector, Causality::Output).map_err(at)?;
                     probes.push(Probe {
                         component: source.0,
                         value_reference: source.1,
@@ -673,11 +823,7 @@ impl LoadedSystem {
                         ),
                     });
                 }
-                (None, None) => {
-                    return Err(System(format!(
-                        "connection {label}: joins two connectors of the system itself"
-                    )))
-                }
+                (None, None) => return Err(at(Fault::SystemToSystem)),
             }
         }
         // every Real output connector of every component, as component:name, before the

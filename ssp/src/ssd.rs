@@ -405,18 +405,30 @@ pub struct DefaultExperiment {
     pub stop_time: Option<f64>,
 }
 
+/// An SSP XML document that does not parse (`what`: the document, as messages name it).
+#[derive(Debug, thiserror::Error)]
+#[error("{what}: {reason}")]
+pub struct XmlError {
+    pub what: String,
+    pub reason: quick_xml::DeError,
+}
+
 impl SystemStructureDescription {
-    pub fn parse(xml: &str) -> Result<Self, String> {
-        quick_xml::de::from_str(xml).map_err(|e| format!("SystemStructure.ssd: {e}"))
+    pub fn parse(xml: &str) -> Result<Self, XmlError> {
+        quick_xml::de::from_str(xml).map_err(|reason| XmlError {
+            what: "SystemStructure.ssd".into(),
+            reason,
+        })
     }
 
-    pub fn to_xml(&self) -> Result<String, String> {
+    pub fn to_xml(&self) -> Result<String, quick_xml::SeError> {
         let mut body = String::new();
-        let mut serializer =
-            quick_xml::se::Serializer::with_root(&mut body, Some("ssd:SystemStructureDescription"))
-                .map_err(|e| e.to_string())?;
+        let mut serializer = quick_xml::se::Serializer::with_root(
+            &mut body,
+            Some("ssd:SystemStructureDescription"),
+        )?;
         serializer.indent(' ', 2);
-        self.serialize(serializer).map_err(|e| e.to_string())?;
+        self.serialize(serializer)?;
         Ok(format!(
             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n"
         ))
@@ -424,7 +436,10 @@ impl SystemStructureDescription {
 }
 
 impl ParameterSet {
-    pub fn parse(xml: &str, what: &str) -> Result<Self, String> {
-        quick_xml::de::from_str(xml).map_err(|e| format!("{what}: {e}"))
+    pub fn parse(xml: &str, what: &str) -> Result<Self, XmlError> {
+        quick_xml::de::from_str(xml).map_err(|reason| XmlError {
+            what: what.to_string(),
+            reason,
+        })
     }
 }

@@ -166,6 +166,21 @@ def test_fmu_error_for_an_fmu_that_does_not_load(tmp_path):
     assert "broken.fmu" in str(e.value)
 
 
+def test_fmus_that_cannot_be_written_are_an_fmu_error_from_fmu_dir_and_from_run(
+    tmp_path, monkeypatch
+):
+    # a folder under a regular file cannot be made
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    monkeypatch.setenv("SUSPENSION_FMU_DIR", str(blocker / "fmus"))
+    with pytest.raises(asp.FmuError) as from_dir:
+        asp.fmu_dir()
+    with pytest.raises(asp.FmuError) as from_run:
+        asp.run("paper-bump", duration=0.01)
+    for e in (from_dir, from_run):
+        assert str(blocker) in str(e.value), str(e.value)
+
+
 def test_sweep_on_threads_and_on_a_local_cluster_equal_the_cli(cli_sweep, cluster):
     _, client = cluster
     threads = asp.sweep(GRID, duration=DURATION, threads=2, progress=False)
