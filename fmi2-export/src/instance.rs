@@ -253,21 +253,21 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Logs the call in logFmiCall when that category is on. Every entry point runs this: the
+    /// Logs the call in logCalls when that category is on. Every entry point runs this: the
     /// test is inlined, the formatting and the logging stay out of line.
     #[inline]
     pub fn log_call(&self, text: impl FnOnce() -> String) {
         // the category's place is a constant
         let calls = const { category_index(M::LOG_CATEGORIES, CATEGORY_CALLS) };
         if calls.is_some_and(|i| self.category_enabled.get(i) == Some(&true)) {
-            self.log_call_text(text());
+            self.log_call_text(text);
         }
     }
 
     #[cold]
     #[inline(never)]
-    fn log_call_text(&self, text: String) {
-        self.sink.log(Status::Ok, CATEGORY_CALLS, &text);
+    fn log_call_text(&self, text: impl FnOnce() -> String) {
+        self.sink.log(Status::Ok, CATEGORY_CALLS, &text());
     }
 
     /// Logs a refusal in the category of its status and passes it on.
@@ -538,16 +538,10 @@ impl<M: Model> Instance<M> {
     /// the refusal.
     pub fn set_reals(&mut self, vrs: &[u32], values: &[f64]) -> CallResult<Status> {
         self.same_number(vrs, values)?;
-        let state = self.core.fsm;
-        let bit = state_bit(state);
-        let admitted = allowed(Call::SetValues, state)
-            && vrs
-                .iter()
-                .zip(values)
-                .all(|(&vr, &x)| self.real_rules.admits(vr, x, bit));
-        if !admitted {
+        if !self.real_set_admits(vrs, values) {
             return self.set_each(ValueKind::Real, vrs, |i| Ok(Value::Real(values[i])));
         }
+        let state = self.core.fsm;
         let vars = &mut self.core.vars;
         for (&vr, &x) in vrs.iter().zip(values) {
             if !vars.set_real(vr, x) {
@@ -556,6 +550,23 @@ impl<M: Model> Instance<M> {
         }
         self.outputs_stale |= state == FmiState::StepComplete;
         Ok(Status::Ok)
+    }
+
+    /// Whether [`Instance::set_reals`] sets these values by its table, without the general
+    /// path: in a state that allows sets, every value reference one of a Real that may be set
+    /// now, every value finite and inside its bounds. Public for the test that holds the table
+    /// to the general path's answers (`tests/real_set_rules.rs`).
+    #[doc(hidden)]
+    #[inline]
+    pub fn real_set_admits(&self, vrs: &[u32], values: &[f64]) -> bool {
+        let state = self.core.fsm;
+        let bit = state_bit(state);
+        vrs.len() == values.len()
+            && allowed(Call::SetValues, state)
+            && vrs
+                .iter()
+                .zip(values)
+                .all(|(&vr, &x)| self.real_rules.admits(vr, x, bit))
     }
 
     pub fn set_real_input_derivatives(

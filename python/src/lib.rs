@@ -39,7 +39,7 @@ create_exception!(
     _native,
     FmuError,
     ActiveSuspensionError,
-    "An FMU that does not load or instantiate (the CLI's message)."
+    "An FMU that does not load or instantiate, or our FMUs that cannot be written to their cache folder (the CLI's message)."
 );
 create_exception!(
     _native,

@@ -177,7 +177,11 @@ def test_fmus_that_cannot_be_written_are_an_fmu_error_from_fmu_dir_and_from_run(
         asp.fmu_dir()
     with pytest.raises(asp.FmuError) as from_run:
         asp.run("paper-bump", duration=0.01)
-    for e in (from_dir, from_run):
+    # a parameter set reads the FMU's description first, where the unwritten FMUs were a
+    # SimulationError
+    with pytest.raises(asp.FmuError) as from_set:
+        asp.run("paper-bump", duration=0.01, set={"plant:sprung_mass": 300.0})
+    for e in (from_dir, from_run, from_set):
         assert str(blocker) in str(e.value), str(e.value)
 
 
