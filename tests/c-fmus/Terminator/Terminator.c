@@ -18,192 +18,44 @@
  * A stop_at at or before the start time makes the first step advance by 0 and return
  * fmi2Discard.
  *
- * Argument and sequence checks as in AllTypes.c: fmi2Error with a message through the logger
- * (category logStatusError; none for a null instance, which has no logger) for a null array,
- * an unknown value reference, a parameter set after initialisation, an output set, a call out
- * of the FMI 2.0 state machine, a step not starting at the FMU's time, a step size not
- * positive and finite, a step past the stop time of fmi2SetupExperiment, a rate that is not
- * finite and a stop_at that is NaN (an infinite stop_at never stops). */
-#include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include "fmi2Functions.h"
-
+ * The calling sequence and its checks are the frame's (../frame.h); this file checks its
+ * variables: fmi2Error with a message for an unknown value reference, a parameter set after
+ * initialisation, an output set, a rate that is not finite and a stop_at that is NaN (an
+ * infinite stop_at never stops). */
 #define GUID "{5f1c9a52-7b0e-4d7e-9a31-a11e7f0c0002}"
 #define MAGIC 0x54524d4eu
+#define LOG_CATEGORIES {"logEvents", "logStatusDiscard", "logStatusError"}
+#define MODEL_FIELDS double x, rate, stop_at;
+#include "../frame.h"
 
 enum { VR_X = 0, VR_RATE = 1, VR_STOP_AT = 2 };
 
-typedef enum {
-    S_INSTANTIATED = 1, S_INIT = 2, S_STEP_COMPLETE = 4, S_STEP_FAILED = 8, S_TERMINATED = 16
-} State;
-#define S_GETTABLE (S_INIT | S_STEP_COMPLETE | S_STEP_FAILED | S_TERMINATED)
-
-typedef struct {
-    unsigned magic;
-    fmi2CallbackFunctions cb;
-    char *name;
-    State state;
-    int experiment_set, stop_defined, terminated;
-    double start, stop, time;
-    double x, rate, stop_at;
-} Inst;
-
-/* ---------------------------------------------------------------------------------------- */
-static void say(const Inst *o, fmi2Status status, const char *category, const char *fmt, ...) {
-    char buf[600];
-    va_list ap;
-    if (!o->cb.logger) return;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    o->cb.logger(o->cb.componentEnvironment, o->name, status, category, "%s", buf);
-}
-#define FAIL(o, ...) (say((o), fmi2Error, "logStatusError", __VA_ARGS__), fmi2Error)
-
-static Inst *inst(fmi2Component c) {
-    Inst *o = (Inst *)c;
-    return (o && o->magic == MAGIC) ? o : NULL;
-}
-
-static const char *state_name(State s) {
-    switch (s) {
-    case S_INSTANTIATED: return "instantiated";
-    case S_INIT: return "initialization mode";
-    case S_STEP_COMPLETE: return "step complete";
-    case S_STEP_FAILED: return "step failed";
-    case S_TERMINATED: return "terminated";
-    }
-    return "?";
-}
-
-static int allowed(const Inst *o, const char *fn, unsigned states) {
-    if (o->state & states) return 1;
-    if (o->state == S_STEP_FAILED && o->terminated)
-        say(o, fmi2Error, "logStatusError", "%s: not allowed in state '%s' (the FMU asked to terminate at t = %g)",
-            fn, state_name(o->state), o->time);
-    else
-        say(o, fmi2Error, "logStatusError", "%s: not allowed in state '%s'", fn, state_name(o->state));
-    return 0;
-}
-
-static void set_defaults(Inst *o) {
+static int model_reset(Inst *o) {
     o->rate = 1.0; o->stop_at = 0.5; o->x = 0.0;
-    o->start = o->time = o->stop = 0.0;
-    o->experiment_set = o->stop_defined = o->terminated = 0;
-    o->state = S_INSTANTIATED;
+    return 1;
 }
 
-/* ---------------------------------------------------------------------------------------- */
-const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
-const char *fmi2GetVersion(void) { return fmi2Version; }
+static void model_release(Inst *o) { (void)o; }
 
-fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
-                              const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
-    Inst tmp;
-    Inst *o;
-    size_t n;
-    (void)resources; (void)visible; (void)logging;
-    if (!cb) return NULL;
-    memset(&tmp, 0, sizeof tmp);
-    tmp.cb = *cb;
-    tmp.name = (char *)(name ? name : "?");
-    if (!name || !name[0]) { say(&tmp, fmi2Error, "logStatusError", "fmi2Instantiate: empty or null instanceName"); return NULL; }
-    if (!cb->allocateMemory || !cb->freeMemory) { say(&tmp, fmi2Error, "logStatusError", "fmi2Instantiate: allocateMemory and freeMemory are required"); return NULL; }
-    if (type != fmi2CoSimulation) { say(&tmp, fmi2Error, "logStatusError", "fmi2Instantiate: only fmi2CoSimulation is supported"); return NULL; }
-    if (!guid || strcmp(guid, GUID) != 0) { say(&tmp, fmi2Error, "logStatusError", "fmi2Instantiate: GUID '%s' is not this FMU's %s", guid ? guid : "(null)", GUID); return NULL; }
-    o = cb->allocateMemory(1, sizeof(Inst));
-    if (!o) { say(&tmp, fmi2Error, "logStatusError", "fmi2Instantiate: out of memory"); return NULL; }
-    memset(o, 0, sizeof *o);
-    o->cb = *cb;
-    n = strlen(name) + 1;
-    o->name = cb->allocateMemory(n, 1);
-    if (!o->name) { cb->freeMemory(o); return NULL; }
-    memcpy(o->name, name, n);
-    o->magic = MAGIC;
-    set_defaults(o);
-    return o;
-}
+static void model_start(Inst *o) { o->x = 0.0; }
 
-void fmi2FreeInstance(fmi2Component c) {
-    Inst *o = inst(c);
-    if (!o) return;
-    o->magic = 0;
-    o->cb.freeMemory(o->name);
-    o->cb.freeMemory(o);
-}
-
-fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]) {
-    static const char *known[] = {"logEvents", "logStatusDiscard", "logStatusError"};
-    Inst *o = inst(c);
-    (void)on;
-    if (!o) return fmi2Error;
-    if (n > 0 && !cat) return FAIL(o, "fmi2SetDebugLogging: null categories with nCategories = %zu", n);
-    for (size_t i = 0; i < n; i++) {
-        size_t k = 0;
-        while (k < 3 && !(cat[i] && strcmp(cat[i], known[k]) == 0)) k++;
-        if (k == 3) return FAIL(o, "fmi2SetDebugLogging: unknown log category '%s'", cat[i] ? cat[i] : "(null)");
+static fmi2Status model_step(Inst *o, double t, double h) {
+    double end = t + h;
+    if (end >= o->stop_at - 1e-9 * h) {
+        end = fmax(t, fmin(end, o->stop_at));
+        o->x += o->rate * (end - t);
+        o->time = end;
+        o->terminated = 1;
+        o->state = S_STEP_FAILED;
+        say(o, fmi2OK, "logEvents", "stop_at reached at t = %g: the FMU asks to terminate", end);
+        return fmi2Discard;
     }
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol, fmi2Real start,
-                               fmi2Boolean stop_defined, fmi2Real stop) {
-    Inst *o = inst(c);
-    (void)tol_defined; (void)tol;
-    if (!o) return fmi2Error;
-    if (!allowed(o, "fmi2SetupExperiment", S_INSTANTIATED)) return fmi2Error;
-    if (!isfinite(start)) return FAIL(o, "fmi2SetupExperiment: startTime %g is not finite", start);
-    if (stop_defined && !(stop >= start)) return FAIL(o, "fmi2SetupExperiment: stopTime %g is before startTime %g", stop, start);
-    o->start = o->time = start;
-    o->stop_defined = stop_defined != fmi2False;
-    o->stop = stop;
-    o->experiment_set = 1;
-    return fmi2OK;
-}
-
-fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    Inst *o = inst(c);
-    if (!o) return fmi2Error;
-    if (!allowed(o, "fmi2EnterInitializationMode", S_INSTANTIATED)) return fmi2Error;
-    if (!o->experiment_set) return FAIL(o, "fmi2EnterInitializationMode: fmi2SetupExperiment was not called");
-    o->state = S_INIT;
-    return fmi2OK;
-}
-
-fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    Inst *o = inst(c);
-    if (!o) return fmi2Error;
-    if (!allowed(o, "fmi2ExitInitializationMode", S_INIT)) return fmi2Error;
-    o->x = 0.0;
-    o->state = S_STEP_COMPLETE;
-    return fmi2OK;
-}
-
-fmi2Status fmi2Terminate(fmi2Component c) {
-    Inst *o = inst(c);
-    if (!o) return fmi2Error;
-    if (!allowed(o, "fmi2Terminate", S_STEP_COMPLETE | S_STEP_FAILED)) return fmi2Error;
-    o->state = S_TERMINATED;
-    return fmi2OK;
-}
-
-fmi2Status fmi2Reset(fmi2Component c) {
-    Inst *o = inst(c);
-    if (!o) return fmi2Error;
-    set_defaults(o);
+    o->x += o->rate * h;
+    o->time = end;
     return fmi2OK;
 }
 
 /* ---------------------------------------------------------------------------------------- */
-#define CHECK_ARRAYS(o, fn, vr, n, value) \
-    do { \
-        if (!(o)) return fmi2Error; \
-        if ((n) > 0 && (!(vr) || !(value))) return FAIL((o), "%s: null array with nvr = %zu", (fn), (n)); \
-    } while (0)
-
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real value[]) {
     Inst *o = inst(c);
     CHECK_ARRAYS(o, "fmi2GetReal", vr, n, value);
@@ -238,112 +90,9 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     return fmi2OK;
 }
 
-#define NO_VARIABLES(T, fn, what, states) \
-    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, what value[]) { \
-        Inst *o = inst(c); \
-        CHECK_ARRAYS(o, #fn, vr, n, value); \
-        if (!allowed(o, #fn, (states))) return fmi2Error; \
-        if (n > 0) return FAIL(o, "%s: value reference %u is not a%s variable (the FMU has none)", #fn, vr[0], T); \
-        return fmi2OK; \
-    }
 NO_VARIABLES("n Integer", fmi2GetInteger, fmi2Integer, S_GETTABLE)
 NO_VARIABLES(" Boolean", fmi2GetBoolean, fmi2Boolean, S_GETTABLE)
 NO_VARIABLES(" String", fmi2GetString, fmi2String, S_GETTABLE)
 NO_VARIABLES("n Integer", fmi2SetInteger, const fmi2Integer, S_INSTANTIATED | S_INIT | S_STEP_COMPLETE)
 NO_VARIABLES(" Boolean", fmi2SetBoolean, const fmi2Boolean, S_INSTANTIATED | S_INIT | S_STEP_COMPLETE)
 NO_VARIABLES(" String", fmi2SetString, const fmi2String, S_INSTANTIATED | S_INIT | S_STEP_COMPLETE)
-
-/* ---------------------------------------------------------------------------------------- */
-fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_prior) {
-    Inst *o = inst(c);
-    double end;
-    (void)no_prior;
-    if (!o) return fmi2Error;
-    if (!allowed(o, "fmi2DoStep", S_STEP_COMPLETE)) return fmi2Error;
-    if (!(h > 0) || !isfinite(h)) return FAIL(o, "fmi2DoStep: communicationStepSize %g is not positive and finite", h);
-    if (!isfinite(t) || fabs(t - o->time) > 1e-9 * fmax(1.0, fabs(o->time)))
-        return FAIL(o, "fmi2DoStep: currentCommunicationPoint %.17g is not the FMU's time %.17g", t, o->time);
-    if (o->stop_defined && t + h > o->stop + 1e-9 * fmax(1.0, fabs(o->stop)))
-        return FAIL(o, "fmi2DoStep: the step to %.17g goes past the stop time %.17g", t + h, o->stop);
-    end = t + h;
-    if (end >= o->stop_at - 1e-9 * h) {
-        end = fmax(t, fmin(end, o->stop_at));
-        o->x += o->rate * (end - t);
-        o->time = end;
-        o->terminated = 1;
-        o->state = S_STEP_FAILED;
-        say(o, fmi2OK, "logEvents", "stop_at reached at t = %g: the FMU asks to terminate", end);
-        return fmi2Discard;
-    }
-    o->x += o->rate * h;
-    o->time = end;
-    return fmi2OK;
-}
-
-fmi2Status fmi2CancelStep(fmi2Component c) {
-    Inst *o = inst(c);
-    if (!o) return fmi2Error;
-    return FAIL(o, "fmi2CancelStep: no asynchronous step is in progress");
-}
-
-static fmi2Status status_unavailable(const Inst *o, const char *fn, int kind) {
-    say(o, fmi2Discard, "logStatusDiscard", "%s: status kind %d is not available", fn, kind);
-    return fmi2Discard;
-}
-
-#define STATUS_PROLOGUE(fn) \
-    Inst *o = inst(c); \
-    if (!o) return fmi2Error; \
-    if (!value) return FAIL(o, "%s: null value pointer", fn); \
-    if (!allowed(o, fn, S_STEP_COMPLETE | S_STEP_FAILED | S_TERMINATED)) return fmi2Error
-
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *value) {
-    STATUS_PROLOGUE("fmi2GetStatus");
-    return status_unavailable(o, "fmi2GetStatus", (int)k);
-}
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *value) {
-    STATUS_PROLOGUE("fmi2GetRealStatus");
-    if (k != fmi2LastSuccessfulTime) return status_unavailable(o, "fmi2GetRealStatus", (int)k);
-    *value = o->time;
-    return fmi2OK;
-}
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *value) {
-    STATUS_PROLOGUE("fmi2GetIntegerStatus");
-    return status_unavailable(o, "fmi2GetIntegerStatus", (int)k);
-}
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *value) {
-    STATUS_PROLOGUE("fmi2GetBooleanStatus");
-    if (k != fmi2Terminated) return status_unavailable(o, "fmi2GetBooleanStatus", (int)k);
-    *value = o->terminated ? fmi2True : fmi2False;
-    return fmi2OK;
-}
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *value) {
-    STATUS_PROLOGUE("fmi2GetStringStatus");
-    return status_unavailable(o, "fmi2GetStringStatus", (int)k);
-}
-
-/* Declared unsupported by the modelDescription. */
-static fmi2Status unsupported(fmi2Component c, const char *fn) {
-    Inst *o = inst(c);
-    if (!o) return fmi2Error;
-    return FAIL(o, "%s: not supported by this FMU", fn);
-}
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2GetFMUstate"); }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { (void)s; return unsupported(c, "fmi2SetFMUstate"); }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)s; return unsupported(c, "fmi2FreeFMUstate"); }
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) { (void)s; (void)n; return unsupported(c, "fmi2SerializedFMUstateSize"); }
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) { (void)s; (void)b; (void)n; return unsupported(c, "fmi2SerializeFMUstate"); }
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) { (void)b; (void)n; (void)s; return unsupported(c, "fmi2DeSerializeFMUstate"); }
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu, const fmi2ValueReference z[], size_t nz,
-                                        const fmi2Real dv[], fmi2Real d[]) {
-    (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)d;
-    return unsupported(c, "fmi2GetDirectionalDerivative");
-}
-fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[], const fmi2Real v[]) {
-    (void)vr; (void)n; (void)order; (void)v;
-    return unsupported(c, "fmi2SetRealInputDerivatives");
-}
-fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer order[], fmi2Real v[]) {
-    (void)vr; (void)n; (void)order; (void)v;
-    return unsupported(c, "fmi2GetRealOutputDerivatives");
-}
