@@ -737,8 +737,7 @@ fn assemble_fmu(
     use fmi2_import::Fmu;
     let fmu = Fmu::load(&args.path)?;
     // every category but the per-call trace; --fmi-logging adds that
-    let mut slave =
-        fmi2_import::wiring::instantiate_for_run(&fmu, fmu.model_name()).map_err(Error::fmu)?;
+    let mut slave = fmi2_import::wiring::instantiate_for_run(&fmu, fmu.model_name())?;
     if args.fmi_logging {
         slave
             .set_debug_logging(true, &[])

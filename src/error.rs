@@ -80,19 +80,6 @@ impl From<cosim::Interrupted> for Error {
     }
 }
 
-/// An SSP system's run that cannot be assembled: a parameter the run sets is the scenario's
-/// (or the argument's) fault, the system itself its FMUs'.
-impl From<ssp::AssembleError> for Error {
-    fn from(e: ssp::AssembleError) -> Error {
-        match e {
-            ssp::AssembleError::Parameter(_) => Error::Scenario(e.to_string()),
-            ssp::AssembleError::Instantiation(_) | ssp::AssembleError::Connection { .. } => {
-                Error::Fmu(e.to_string())
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -173,6 +173,26 @@ impl AssembleError {
     }
 }
 
+/// An SSP system's run that cannot be assembled: a parameter the run sets is the scenario's
+/// (or the argument's) fault, the system itself its FMUs'.
+impl From<ssp::AssembleError> for AssembleError {
+    fn from(e: ssp::AssembleError) -> AssembleError {
+        match e {
+            ssp::AssembleError::Parameter(_) => AssembleError::scenario(e),
+            ssp::AssembleError::Instantiation(_) | ssp::AssembleError::Connection { .. } => {
+                AssembleError::fmu(e)
+            }
+        }
+    }
+}
+
+/// The same faults, through [`AssembleError`].
+impl From<ssp::AssembleError> for Error {
+    fn from(e: ssp::AssembleError) -> Error {
+        AssembleError::from(e).into()
+    }
+}
+
 /// The scenario's fault stays the scenario's, an FMU's the FMU's.
 impl From<AssembleError> for Error {
     fn from(e: AssembleError) -> Error {
@@ -206,18 +226,13 @@ fn probe_feeds_through(fmus: &[&Fmu], component: usize, qualified: &str) -> bool
 /// Loads, instantiates, parameterises and connects the FMUs of a scenario's active or passive
 /// run.
 pub fn assemble(scenario: &Scenario, active: bool) -> Result<Assembled, AssembleError> {
-    use AssembleError::{Fmu as FmuFault, Scenario as ScenarioFault};
+    use AssembleError::Fmu as FmuFault;
     if let Some(ssp) = &scenario.fmus.system {
         let system = ssp::LoadedSystem::load(ssp).map_err(AssembleError::fmu)?;
         if active {
             // system_run's errors are the scenario's
-            let run = system_run(&system, scenario).map_err(|e| ScenarioFault(e.to_string()))?;
-            let master = system.assemble(&run).map_err(|e| match e {
-                ssp::AssembleError::Parameter(_) => AssembleError::scenario(e),
-                ssp::AssembleError::Instantiation(_) | ssp::AssembleError::Connection { .. } => {
-                    AssembleError::fmu(e)
-                }
-            })?;
+            let run = system_run(&system, scenario).map_err(AssembleError::scenario)?;
+            let master = system.assemble(&run)?;
             return Ok((master, run.setup));
         }
         // the passive baseline: the system's plant alone
@@ -248,12 +263,11 @@ impl ScenarioFmus {
     /// The scenario's plant, and its controller when `with_controller` (our FMUs where the
     /// scenario names none).
     pub fn load(scenario: &Scenario, with_controller: bool) -> Result<Self, AssembleError> {
-        use AssembleError::Fmu as FmuFault;
         let needs_defaults = scenario.fmus.plant.is_none()
             || (with_controller && scenario.fmus.controller.is_none());
         let defaults = if needs_defaults {
             // our FMUs not written: the run lacks its FMUs
-            Some(default_fmus().map_err(|e| FmuFault(e.to_string()))?)
+            Some(default_fmus().map_err(AssembleError::fmu)?)
         } else {
             None
         };
@@ -267,9 +281,9 @@ impl ScenarioFmus {
         let controller_path = (scenario.fmus.controller.clone())
             .or(our_controller)
             .unwrap_or_default();
-        let plant = Fmu::load(&plant_path).map_err(|e| FmuFault(e.to_string()))?;
+        let plant = Fmu::load(&plant_path).map_err(AssembleError::fmu)?;
         let controller = if with_controller {
-            Some(Fmu::load(&controller_path).map_err(|e| FmuFault(e.to_string()))?)
+            Some(Fmu::load(&controller_path).map_err(AssembleError::fmu)?)
         } else {
             None
         };

@@ -1016,10 +1016,7 @@ impl<'a, S: Simulator> Master<'a, S> {
             };
             // the buffers grow to the largest call once and are written in place after
             let most = externals_of.len() + g.value_references.len();
-            if b.value_references.len() < most {
-                b.value_references.resize(most, 0);
-            }
-            let vrs = &mut b.value_references[..most];
+            let vrs = sized(&mut b.value_references, most);
             let n = match g.kind {
                 Kind::Real => {
                     let out = sized(&mut b.reals, most);

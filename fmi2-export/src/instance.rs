@@ -116,18 +116,14 @@ impl RealSetRules {
             highest: 0.0,
         };
         let mut by_vr = vec![none; largest as usize + 1];
-        let mut seen = vec![false; by_vr.len()];
-        for v in reals() {
-            let at = v.value_reference as usize;
-            // the first of a value reference, as the general path's search finds it
-            if std::mem::replace(&mut seen[at], true) {
-                continue;
-            }
+        // last to first, so that the first of a value reference stays, as the general path's
+        // search finds it
+        for v in reals().rev() {
             let states = SETTABLE_STATES
                 .iter()
                 .filter(|&&s| settable_in(v, s))
                 .fold(0, |bits, &s| bits | state_bit(s));
-            by_vr[at] = RealSetRule {
+            by_vr[v.value_reference as usize] = RealSetRule {
                 states,
                 lowest: v.min.unwrap_or(f64::MIN).max(f64::MIN),
                 highest: v.max.unwrap_or(f64::MAX).min(f64::MAX),

@@ -186,9 +186,7 @@ impl Slave {
     pub fn take_log(&self) -> Vec<LogRecord> {
         // a plain load first: the swap is a locked instruction, and the buffer is empty at
         // almost every communication point
-        if !self.log.pending.load(Ordering::Acquire)
-            || !self.log.pending.swap(false, Ordering::Acquire)
-        {
+        if !self.has_log() || !self.log.pending.swap(false, Ordering::Acquire) {
             return Vec::new();
         }
         self.log
