@@ -334,12 +334,6 @@ class _Progress:
         sys.stderr.flush()
 
 
-def _task(base: str, cls: str, speed: float, theta: Optional[float]) -> bytes:
-    """One run of a sweep on a Dask worker (picklable by reference: workers import this
-    package). Its failure is in the bytes, not raised."""
-    return _native.sweep_point(base, cls, speed, theta)
-
-
 def sweep(
     grid: Optional[Mapping[str, Sequence[Any]]] = None,
     *,
@@ -396,26 +390,38 @@ def sweep(
     return _table(_on_cluster(client, base_toml, g, roads, points, tick))
 
 
-def _on_cluster(client, base_toml, g, roads, points, tick) -> str:
+def _on_cluster(client, base_toml, g, roads, points, tick, share_fmus: bool = True) -> str:
     from dask.distributed import as_completed
 
-    # pure=False: a run is not cached by its arguments; a lost worker's tasks are run again
-    # by the scheduler (distributed.scheduler.allowed-failures times)
-    passive = [
-        client.submit(_task, base_toml, c, v, None, pure=False, key=f"passive-{i}-{c}-{v}")
-        for i, (c, v) in enumerate(roads)
-    ]
-    active = [
-        client.submit(_task, base_toml, c, v, th, pure=False, key=f"active-{i}-{c}-{v}-{th}")
-        for i, (c, v, th) in enumerate(points)
-    ]
-    results: Dict[str, bytes] = {}
-    for future in as_completed(passive + active):
-        try:
-            results[future.key] = future.result()
-        except Exception as e:  # a task that raised, or lost more than allowed-failures times
-            results[future.key] = _native.sweep_failed(f"{type(e).__name__}: {e}")
-        tick()
+    from . import _dask
+
+    # each worker loads the FMUs once for the sweep (share_fmus=False: once per task, for
+    # scripts/bench_dask.py's comparison)
+    plugin = _dask.register(client, base_toml) if share_fmus else None
+    try:
+        # pure=False: a run is not cached by its arguments; a lost worker's tasks are run
+        # again by the scheduler (distributed.scheduler.allowed-failures times)
+        passive = [
+            client.submit(
+                _dask.task, base_toml, c, v, None, plugin, pure=False, key=f"passive-{i}-{c}-{v}"
+            )
+            for i, (c, v) in enumerate(roads)
+        ]
+        active = [
+            client.submit(
+                _dask.task, base_toml, c, v, th, plugin, pure=False, key=f"active-{i}-{c}-{v}-{th}"
+            )
+            for i, (c, v, th) in enumerate(points)
+        ]
+        results: Dict[str, bytes] = {}
+        for future in as_completed(passive + active):
+            try:
+                results[future.key] = future.result()
+            except Exception as e:  # a task that raised, or lost more than allowed-failures times
+                results[future.key] = _native.sweep_failed(f"{type(e).__name__}: {e}")
+            tick()
+    finally:
+        _dask.unregister(client, plugin)
     return _native.sweep_table(
         g["classes"],
         g["speeds"],

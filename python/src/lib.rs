@@ -13,7 +13,7 @@ use active_suspension::measures::Measures;
 use active_suspension::report::Report;
 use active_suspension::scenario::{self, Algorithm, Scenario};
 use active_suspension::sweep::{self, ActiveRun, Grid, PassiveRun};
-use active_suspension::system::{self, AssembleError};
+use active_suspension::system::{self, AssembleError, ScenarioFmus};
 use active_suspension::Error as AppError;
 use cosim::{Results, Value};
 use pyo3::create_exception;
@@ -22,6 +22,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use std::borrow::Cow;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 create_exception!(
     _native,
@@ -422,8 +423,34 @@ fn decode(bytes: &[u8]) -> Measured {
 }
 
 /// One run of a sweep, as a task runs it on a worker: the passive run of the road (class,
-/// speed) when `theta` is None, else the active run of that point. Gives bytes for
-/// [`sweep_table`]; a failed run is its error in them, not an exception.
+/// speed) when `theta` is None, else the active run of that point, on the FMUs `loaded`
+/// already or on its own. Gives bytes for [`sweep_table`]; a failed run is its error in them,
+/// not an exception.
+fn sweep_run(
+    py: Python<'_>,
+    base: &str,
+    class: char,
+    speed: f64,
+    theta: Option<f64>,
+    loaded: Option<&ScenarioFmus>,
+) -> PyResult<Vec<u8>> {
+    let measured: Measured = py.detach(|| match load(base, "toml", "sweep") {
+        Err(e) => (Err(e.message), 0.0),
+        Ok(base) => match theta {
+            None => {
+                let (_, _, m, seconds) = sweep::passive_run(&base, class, speed, loaded);
+                (m, seconds)
+            }
+            Some(theta) => {
+                let (_, _, _, m, seconds) = sweep::active_run(&base, class, speed, theta, loaded);
+                (m, seconds)
+            }
+        },
+    });
+    encode(&measured)
+}
+
+/// [`sweep_run`] on FMUs of its own: what a task runs where no [`SweepFmus`] serves it.
 #[pyfunction]
 #[pyo3(signature = (base, class, speed, theta=None))]
 fn sweep_point<'py>(
@@ -433,20 +460,67 @@ fn sweep_point<'py>(
     speed: f64,
     theta: Option<f64>,
 ) -> PyResult<Bound<'py, PyBytes>> {
-    let measured: Measured = py.detach(|| match load(&base, "toml", "sweep") {
-        Err(e) => (Err(e.message), 0.0),
-        Ok(base) => match theta {
-            None => {
-                let (_, _, m, seconds) = sweep::passive_run(&base, class, speed, None);
-                (m, seconds)
-            }
-            Some(theta) => {
-                let (_, _, _, m, seconds) = sweep::active_run(&base, class, speed, theta, None);
-                (m, seconds)
-            }
-        },
-    });
-    Ok(PyBytes::new(py, &encode(&measured)?))
+    let bytes = sweep_run(py, &base, class, speed, theta, None)?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
+/// Our plant and controller, loaded once for the runs of one sweep that a Dask worker takes
+/// (its plugin holds one): each run instantiates them instead of unzipping and opening both
+/// FMUs again, as the threads of `sweep_threads` share one load.
+///
+/// Nothing is loaded for a base that names FMU files of its own or a system file, or where
+/// loading fails ([`ScenarioFmus::shared`]): each run then loads its own, as
+/// [`sweep_point`] does, and a failure is in its row.
+#[pyclass(frozen, module = "active_suspension._native")]
+struct SweepFmus {
+    loaded: Option<ScenarioFmus>,
+    /// Runs served on the loaded FMUs, for the test that the tasks used them.
+    runs: AtomicU64,
+}
+
+#[pymethods]
+impl SweepFmus {
+    #[new]
+    fn new(py: Python<'_>, base: String) -> SweepFmus {
+        let loaded = py.detach(|| {
+            load(&base, "toml", "sweep")
+                .ok()
+                .and_then(|b| ScenarioFmus::shared(&b))
+        });
+        SweepFmus {
+            loaded,
+            runs: AtomicU64::new(0),
+        }
+    }
+
+    /// Whether the FMUs were loaded (False: each run loads its own).
+    #[getter]
+    fn loaded(&self) -> bool {
+        self.loaded.is_some()
+    }
+
+    /// The runs that ran on the loaded FMUs so far.
+    #[getter]
+    fn runs(&self) -> u64 {
+        self.runs.load(Ordering::Relaxed)
+    }
+
+    /// [`sweep_point`] on the loaded FMUs (on its own where none are loaded).
+    #[pyo3(signature = (base, class, speed, theta=None))]
+    fn point<'py>(
+        &self,
+        py: Python<'py>,
+        base: String,
+        class: char,
+        speed: f64,
+        theta: Option<f64>,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = sweep_run(py, &base, class, speed, theta, self.loaded.as_ref())?;
+        if self.loaded.is_some() {
+            self.runs.fetch_add(1, Ordering::Relaxed);
+        }
+        Ok(PyBytes::new(py, &bytes))
+    }
 }
 
 /// The bytes of a run that gave nothing (a task that raised, a worker lost for good).
@@ -526,6 +600,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_base, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_threads, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_point, m)?)?;
+    m.add_class::<SweepFmus>()?;
     m.add_function(wrap_pyfunction!(sweep_failed, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_table, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;

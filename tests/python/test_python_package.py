@@ -200,6 +200,39 @@ def test_sweep_on_threads_and_on_a_local_cluster_equal_the_cli(cli_sweep, cluste
     )
 
 
+def test_dask_workers_load_the_fmus_once_per_sweep_and_free_them_after(cluster, cli_sweep):
+    _, client = cluster
+    prefix = "active-suspension-sweep-"
+
+    def plugins(dask_worker):
+        return {
+            name: (plugin.fmus.loaded, plugin.fmus.runs)
+            for name, plugin in dask_worker.plugins.items()
+            if name.startswith(prefix)
+        }
+
+    held = {}
+
+    def at_the_last_run(done, total):
+        # every task has returned; the sweep's plugin is still on the workers
+        if done == total:
+            held.update(client.run(plugins))
+
+    frame = asp.sweep(GRID, duration=DURATION, client=client, progress=at_the_last_run)
+    assert without_seconds(frame).equals(without_seconds(cli_sweep))
+    assert len(held) == 2, held
+    names = {name for on_worker in held.values() for name in on_worker}
+    assert len(names) == 1 and all(len(on_worker) == 1 for on_worker in held.values()), held
+    (name,) = names
+    assert all(on_worker[name][0] for on_worker in held.values()), held
+    # the grid's 4 passive and 12 active runs, all on the FMUs the two workers loaded
+    assert sum(on_worker[name][1] for on_worker in held.values()) == 16, held
+    after = client.run(plugins)
+    assert all(on_worker == {} for on_worker in after.values()), after
+    served = {worker: on_worker[name][1] for worker, on_worker in held.items()}
+    report(f"Dask sweep: runs per worker on its one load of the FMUs {served}; plugin removed after")
+
+
 def test_a_failing_point_is_a_row_with_its_error(cluster, cli_sweep):
     grid = dict(GRID, thetas=[0.5, 1.0, 2.0, 500.0])  # 500 is outside hydraulic_scale's range
     _, client = cluster
