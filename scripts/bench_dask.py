@@ -9,7 +9,7 @@ ways, interleaved in rounds:
 2. per worker: the sweep's worker plugin loads them once on each worker, and each run
    instantiates them (what `sweep(client=...)` does).
 
-Both give the same rows (checked here, every column but the wall time). Run from the
+Every sweep gives the same rows (checked here, every column but the wall time). Run from the
 repository with the venv of ./scripts/test: `.venv/bin/python scripts/bench_dask.py [rounds]`.
 """
 
@@ -44,15 +44,16 @@ def main() -> None:
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster, distributed.Client(cluster) as client:
         sweep(client, True)  # warm-up: workers import the package, the FMUs are written
+        _, first = sweep(client, False)
+        reference = first.drop(columns=["seconds"])
         times = {False: [], True: []}
-        tables = {}
-        for _ in range(rounds):
-            for share in (False, True):
+        for r in range(rounds):
+            # each way first in every other round, so that an order effect falls on both
+            for share in (False, True) if r % 2 == 0 else (True, False):
                 seconds, table = sweep(client, share)
                 times[share].append(seconds)
-                tables[share] = table.drop(columns=["seconds"])
-        if not tables[False].equals(tables[True]):
-            sys.exit("the two ways gave different rows")
+                if not table.drop(columns=["seconds"]).equals(reference):
+                    sys.exit(f"round {r + 1}: the rows differ from the first sweep's")
     per_task, per_worker = statistics.median(times[False]), statistics.median(times[True])
     print(f"default grid, 60 runs of 10 s, LocalCluster(2 processes x 1 thread), {rounds} rounds")
     print(f"{'FMUs loaded':<14} {'median [s]':>11} {'min [s]':>9} {'max [s]':>9}")

@@ -395,31 +395,45 @@ def _on_cluster(client, base_toml, g, roads, points, tick, share_fmus: bool = Tr
 
     from . import _dask
 
-    # each worker loads the FMUs once for the sweep (share_fmus=False: once per task, for
-    # scripts/bench_dask.py's comparison)
-    plugin = _dask.register(client, base_toml) if share_fmus else None
+    sweep_id = _dask.new_sweep_id()
+    plugin = None
+    futures = []
     try:
+        # each worker loads the FMUs once for the sweep (share_fmus=False: once per task, for
+        # scripts/bench_dask.py's comparison)
+        if share_fmus:
+            plugin = _dask.register(client, sweep_id, base_toml)
         # pure=False: a run is not cached by its arguments; a lost worker's tasks are run
         # again by the scheduler (distributed.scheduler.allowed-failures times)
         passive = [
             client.submit(
-                _dask.task, base_toml, c, v, None, plugin, pure=False, key=f"passive-{i}-{c}-{v}"
+                _dask.task, base_toml, c, v, None, plugin,
+                pure=False, key=f"passive-{sweep_id}-{i}-{c}-{v}",
             )
             for i, (c, v) in enumerate(roads)
         ]
         active = [
             client.submit(
-                _dask.task, base_toml, c, v, th, plugin, pure=False, key=f"active-{i}-{c}-{v}-{th}"
+                _dask.task, base_toml, c, v, th, plugin,
+                pure=False, key=f"active-{sweep_id}-{i}-{c}-{v}-{th}",
             )
             for i, (c, v, th) in enumerate(points)
         ]
+        futures = passive + active
         results: Dict[str, bytes] = {}
-        for future in as_completed(passive + active):
+        for future in as_completed(futures):
             try:
                 results[future.key] = future.result()
             except Exception as e:  # a task that raised, or lost more than allowed-failures times
                 results[future.key] = _native.sweep_failed(f"{type(e).__name__}: {e}")
             tick()
+    except BaseException:
+        # interrupted (Ctrl-C, a progress callback that raised): the runs left are not wanted
+        try:
+            client.cancel(futures)
+        except Exception:
+            pass  # the original exception is the one to see
+        raise
     finally:
         _dask.unregister(client, plugin)
     return _native.sweep_table(

@@ -11,6 +11,7 @@ is removed when the sweep ends, freeing the FMUs.
 from __future__ import annotations
 
 import uuid
+import warnings
 from typing import Any, Optional
 
 from distributed import WorkerPlugin, get_worker
@@ -36,19 +37,54 @@ class SweepFmus(WorkerPlugin):
         self.fmus = None
 
 
-def register(client: Any, base_toml: str) -> Optional[str]:
-    """Installs a new plugin for one sweep on every worker; its name, or None where this
-    ``distributed`` has no ``register_plugin`` (before 2023.9): the tasks then load per run."""
-    if not hasattr(client, "register_plugin"):
-        return None
-    name = PLUGIN_PREFIX + uuid.uuid4().hex
-    client.register_plugin(SweepFmus(base_toml), name=name)
+def register(client: Any, sweep_id: str, base_toml: str) -> Optional[str]:
+    """Installs the sweep's plugin on every worker; its name, or None where this
+    ``distributed`` has neither ``register_plugin`` nor ``register_worker_plugin``.
+
+    Best effort: the tasks load their own FMUs wherever the plugin is missing, so a failure
+    here (a worker lost as the sweep starts) is a warning, not the sweep's end. The name is
+    returned even then, because the scheduler may have kept the plugin: ``unregister`` drops
+    it."""
+    name = PLUGIN_PREFIX + sweep_id
+    plugin = SweepFmus(base_toml)
+    try:
+        if hasattr(client, "register_plugin"):
+            client.register_plugin(plugin, name=name)
+        elif hasattr(client, "register_worker_plugin"):  # distributed before 2023.9.2
+            client.register_worker_plugin(plugin, name=name)
+        else:
+            return None
+    except Exception as e:
+        warnings.warn(
+            f"active_suspension.sweep: the FMUs could not be loaded on every worker "
+            f"({type(e).__name__}: {e}); the runs that find no loaded FMUs load their own",
+            RuntimeWarning,
+            stacklevel=3,
+        )
     return name
 
 
 def unregister(client: Any, name: Optional[str]) -> None:
-    if name is not None:
+    """Removes the sweep's plugin, freeing its FMUs. A worker lost meanwhile makes this raise
+    after the scheduler has dropped the plugin, so that no worker joining later gets it: a
+    warning then, since the rows are complete and a lost worker holds nothing."""
+    if name is None:
+        return
+    try:
         client.unregister_worker_plugin(name)
+    except Exception as e:
+        warnings.warn(
+            f"active_suspension.sweep: the FMUs' plugin {name} could not be removed from every "
+            f"worker ({type(e).__name__}: {e}); a worker still holding it frees it when it stops",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+
+
+def new_sweep_id() -> str:
+    """A sweep's own id, in its plugin's name and its tasks' keys: two sweeps on one client
+    (one interrupted, or two at once) share no task."""
+    return uuid.uuid4().hex
 
 
 def task(base: str, cls: str, speed: float, theta: Optional[float], plugin: Optional[str]) -> bytes:

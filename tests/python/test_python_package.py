@@ -9,6 +9,8 @@ import os
 import signal
 import subprocess
 import sys
+import time
+import warnings
 
 import pytest
 
@@ -200,23 +202,50 @@ def test_sweep_on_threads_and_on_a_local_cluster_equal_the_cli(cli_sweep, cluste
     )
 
 
-def test_dask_workers_load_the_fmus_once_per_sweep_and_free_them_after(cluster, cli_sweep):
-    _, client = cluster
-    prefix = "active-suspension-sweep-"
+def on_workers(client):
+    """Each worker's sweep plugins, (FMUs loaded, runs served) by name. The probe is made
+    here so that it travels by value (workers cannot import this test module)."""
 
     def plugins(dask_worker):
+        from active_suspension import _dask
+
         return {
             name: (plugin.fmus.loaded, plugin.fmus.runs)
             for name, plugin in dask_worker.plugins.items()
-            if name.startswith(prefix)
+            if name.startswith(_dask.PLUGIN_PREFIX)
         }
 
+    return client.run(plugins)
+
+
+def on_scheduler(client):
+    """The sweeps' tasks the scheduler still holds."""
+
+    def sweep_tasks(dask_scheduler):
+        return [str(k) for k in dask_scheduler.tasks if str(k).startswith(("passive-", "active-"))]
+
+    return client.run_on_scheduler(sweep_tasks)
+
+
+def settled(probe, timeout=10.0):
+    """probe() once it is empty, or its last value after `timeout` seconds (releases and
+    removals reach the scheduler and workers asynchronously)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = probe()
+        if not value or time.monotonic() > deadline:
+            return value
+        time.sleep(0.1)
+
+
+def test_dask_workers_load_the_fmus_once_per_sweep_and_free_them_after(cluster, cli_sweep):
+    _, client = cluster
     held = {}
 
     def at_the_last_run(done, total):
         # every task has returned; the sweep's plugin is still on the workers
         if done == total:
-            held.update(client.run(plugins))
+            held.update(on_workers(client))
 
     frame = asp.sweep(GRID, duration=DURATION, client=client, progress=at_the_last_run)
     assert without_seconds(frame).equals(without_seconds(cli_sweep))
@@ -227,10 +256,57 @@ def test_dask_workers_load_the_fmus_once_per_sweep_and_free_them_after(cluster, 
     assert all(on_worker[name][0] for on_worker in held.values()), held
     # the grid's 4 passive and 12 active runs, all on the FMUs the two workers loaded
     assert sum(on_worker[name][1] for on_worker in held.values()) == 16, held
-    after = client.run(plugins)
+    after = on_workers(client)
     assert all(on_worker == {} for on_worker in after.values()), after
     served = {worker: on_worker[name][1] for worker, on_worker in held.items()}
     report(f"Dask sweep: runs per worker on its one load of the FMUs {served}; plugin removed after")
+
+
+def test_a_worker_lost_as_the_sweep_ends_keeps_every_row(cluster, cli_sweep):
+    _, client = cluster
+    killed = []
+
+    def kill_at_the_last_run(done, total):
+        # every row is in; the plugin's removal still has to reach this worker
+        if done == total and not killed:
+            worker = sorted(client.scheduler_info()["workers"])[0]
+            pid = client.run(os.getpid, workers=[worker])[worker]
+            killed.append(worker)
+            os.kill(pid, signal.SIGKILL)
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        frame = asp.sweep(GRID, duration=DURATION, client=client, progress=kill_at_the_last_run)
+    assert killed
+    assert without_seconds(frame).equals(without_seconds(cli_sweep))
+    client.wait_for_workers(2, timeout=60)
+    # the restarted worker did not get the finished sweep's plugin, nor kept the other one
+    left = settled(lambda: {w: p for w, p in on_workers(client).items() if p})
+    assert left == {}, left
+    said = [str(w.message) for w in caught if "active_suspension.sweep" in str(w.message)]
+    report(f"worker killed after the last run: 12 rows equal the CLI's; warned: {said or 'nothing'}")
+
+
+def test_an_interrupted_sweep_leaves_nothing_to_the_next_one(cluster, cli_sweep):
+    _, client = cluster
+
+    class Interrupt(Exception):
+        pass
+
+    def interrupt(done, total):
+        raise Interrupt()
+
+    # `interrupted` keeps the traceback, and with it the sweep's futures, as IPython does
+    with pytest.raises(Interrupt) as interrupted:
+        asp.sweep(GRID, duration=3.0, client=client, progress=interrupt)
+    # the same grid at another duration: its own runs, not the interrupted sweep's
+    frame = asp.sweep(GRID, duration=DURATION, client=client, progress=False)
+    assert without_seconds(frame).equals(without_seconds(cli_sweep))
+    assert settled(lambda: on_scheduler(client)) == []
+    assert settled(lambda: {w: p for w, p in on_workers(client).items() if p}) == {}
+    assert interrupted.value is not None
+    report("a sweep interrupted by its progress callback: its runs cancelled, the next sweep "
+           "of the same grid gives its own rows")
 
 
 def test_a_failing_point_is_a_row_with_its_error(cluster, cli_sweep):
