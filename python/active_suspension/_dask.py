@@ -1,15 +1,16 @@
 """A sweep's runs as tasks on a ``dask.distributed`` cluster (imported only when ``sweep`` is
 given a client, so that the package needs Dask only then).
 
-Each sweep registers a worker plugin, under a name of its own, that loads our plant and
-controller once per worker (``_native.SweepFmus``); a task finds it on the worker that runs
-it and instantiates the loaded FMUs, where loading them per task unzipped and opened both
-FMUs again for every run. Workers that join during the sweep get the plugin too. The plugin
+Each sweep registers a worker plugin, under a name of its own, through which our plant and
+controller are loaded once per worker (``_native.SweepFmus``, by the worker's first task); a
+task finds it on the worker that runs it and instantiates the loaded FMUs, where loading them
+per task unzipped and opened both FMUs again for every run. Workers that join during the sweep get the plugin too. The plugin
 is removed when the sweep ends, freeing the FMUs.
 """
 
 from __future__ import annotations
 
+import threading
 import uuid
 import warnings
 from typing import Any, Optional
@@ -23,18 +24,36 @@ PLUGIN_PREFIX = "active-suspension-sweep-"
 
 
 class SweepFmus(WorkerPlugin):
-    """Holds one sweep's loaded FMUs on a worker (``fmus``: a ``_native.SweepFmus``)."""
+    """Holds one sweep's FMUs on a worker (``fmus``: a ``_native.SweepFmus``), loaded by the
+    worker's first task of the sweep: in a task's thread, not in ``setup``, which runs on the
+    worker's event loop (a first write of the FMUs to a slow shared home folder would stall
+    it), and not at all on a worker that gets no task."""
 
     def __init__(self, base_toml: str):
         self.base_toml = base_toml
         self.fmus: Optional[Any] = None
+        self._lock: Optional[threading.Lock] = None
 
     def setup(self, worker: Any) -> None:
-        # a base naming its own FMU files loads nothing: each of its runs loads its own
-        self.fmus = _native.SweepFmus(self.base_toml)
+        self._lock = threading.Lock()
 
     def teardown(self, worker: Any) -> None:
         self.fmus = None
+
+    def loaded(self) -> Optional[Any]:
+        """The sweep's FMUs on this worker, loaded on first call (one load for the worker's
+        threads). A base naming its own FMU files loads nothing: each of its runs loads its
+        own."""
+        if self._lock is None:  # not set up on this worker
+            return None
+        with self._lock:
+            if self.fmus is None:
+                self.fmus = _native.SweepFmus(self.base_toml)
+            return self.fmus
+
+    def __getstate__(self):
+        # a plugin travels to the workers without what one of them loaded
+        return {"base_toml": self.base_toml, "fmus": None, "_lock": None}
 
 
 def register(client: Any, sweep_id: str, base_toml: str) -> Optional[str]:
@@ -96,7 +115,8 @@ def task(base: str, cls: str, speed: float, theta: Optional[float], plugin: Opti
             held = get_worker().plugins.get(plugin)
         except ValueError:  # not on a worker: a task run by hand
             held = None
-        fmus = getattr(held, "fmus", None)
+        if isinstance(held, SweepFmus):
+            fmus = held.loaded()
     if fmus is not None:
         return fmus.point(base, cls, speed, theta)
     return _native.sweep_point(base, cls, speed, theta)

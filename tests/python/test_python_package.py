@@ -210,7 +210,9 @@ def on_workers(client):
         from active_suspension import _dask
 
         return {
-            name: (plugin.fmus.loaded, plugin.fmus.runs)
+            # (False, 0) on a worker that has run no task of the sweep yet
+            name: (plugin.fmus is not None and plugin.fmus.loaded,
+                   0 if plugin.fmus is None else plugin.fmus.runs)
             for name, plugin in dask_worker.plugins.items()
             if name.startswith(_dask.PLUGIN_PREFIX)
         }
@@ -253,7 +255,8 @@ def test_dask_workers_load_the_fmus_once_per_sweep_and_free_them_after(cluster, 
     names = {name for on_worker in held.values() for name in on_worker}
     assert len(names) == 1 and all(len(on_worker) == 1 for on_worker in held.values()), held
     (name,) = names
-    assert all(on_worker[name][0] for on_worker in held.values()), held
+    # a worker that ran any of the sweep's runs loaded the FMUs, once
+    assert all(on_worker[name][0] for on_worker in held.values() if on_worker[name][1]), held
     # the grid's 4 passive and 12 active runs, all on the FMUs the two workers loaded
     assert sum(on_worker[name][1] for on_worker in held.values()) == 16, held
     after = on_workers(client)
