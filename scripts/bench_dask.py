@@ -21,18 +21,12 @@ import time
 
 import active_suspension as asp
 import distributed
-from active_suspension import _native
 
 
 def sweep(client, share_fmus: bool):
     """One sweep of the default grid; (wall seconds, its table)."""
     g = asp._grid(None)
-    source, fmt, name = asp._source("iso8608-class-c", "base")
-    base = _native.sweep_base(
-        source, fmt, name, g["classes"], g["speeds"], g["thetas"], None, False
-    )
-    roads = [(c, v) for c in g["classes"] for v in g["speeds"]]
-    points = [(c, v, th) for (c, v) in roads for th in g["thetas"]]
+    base, roads, points = asp._sweep_runs(g, "iso8608-class-c", None, False)
     begun = time.perf_counter()
     csv_text = asp._on_cluster(client, base, g, roads, points, lambda: None, share_fmus)
     return time.perf_counter() - begun, asp._table(csv_text)

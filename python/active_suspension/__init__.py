@@ -334,6 +334,18 @@ class _Progress:
         sys.stderr.flush()
 
 
+def _sweep_runs(g, base: ScenarioLike, duration: Optional[float], strict: bool):
+    """A checked grid's base scenario as TOML text (refused with the CLI's message), its roads
+    (class, speed) and its points (class, speed, theta), in the CLI's order."""
+    source, fmt, name = _source(base, "base")
+    base_toml = _native.sweep_base(
+        source, fmt, name, g["classes"], g["speeds"], g["thetas"], duration, bool(strict)
+    )
+    roads = [(c, v) for c in g["classes"] for v in g["speeds"]]
+    points = [(c, v, th) for (c, v) in roads for th in g["thetas"]]
+    return base_toml, roads, points
+
+
 def sweep(
     grid: Optional[Mapping[str, Sequence[Any]]] = None,
     *,
@@ -375,12 +387,7 @@ def sweep(
     duration = _positive("duration", duration)
     if not (isinstance(threads, numbers.Integral) and not isinstance(threads, bool) and threads >= 0):
         raise ScenarioError(f"threads={threads!r}: expected a whole number >= 0 (0: all cores)")
-    source, fmt, name = _source(base, "base")
-    base_toml = _native.sweep_base(
-        source, fmt, name, g["classes"], g["speeds"], g["thetas"], duration, bool(strict)
-    )
-    roads = [(c, v) for c in g["classes"] for v in g["speeds"]]
-    points = [(c, v, th) for (c, v) in roads for th in g["thetas"]]
+    base_toml, roads, points = _sweep_runs(g, base, duration, strict)
     tick = _Progress(len(roads) + len(points), progress)
     if client is None:
         csv_text, _wall, _threads = _native.sweep_threads(

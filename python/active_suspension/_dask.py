@@ -4,8 +4,8 @@ given a client, so that the package needs Dask only then).
 Each sweep registers a worker plugin, under a name of its own, through which our plant and
 controller are loaded once per worker (``_native.SweepFmus``, by the worker's first task); a
 task finds it on the worker that runs it and instantiates the loaded FMUs, where loading them
-per task unzipped and opened both FMUs again for every run. Workers that join during the sweep get the plugin too. The plugin
-is removed when the sweep ends, freeing the FMUs.
+per task unzipped and opened both FMUs again for every run. Workers that join during the
+sweep get the plugin too. The plugin is removed when the sweep ends, freeing the FMUs.
 """
 
 from __future__ import annotations

@@ -426,14 +426,14 @@ fn decode(bytes: &[u8]) -> Measured {
 /// speed) when `theta` is None, else the active run of that point, on the FMUs `loaded`
 /// already or on its own. Gives bytes for [`sweep_table`]; a failed run is its error in them,
 /// not an exception.
-fn sweep_run(
-    py: Python<'_>,
+fn sweep_run<'py>(
+    py: Python<'py>,
     base: &str,
     class: char,
     speed: f64,
     theta: Option<f64>,
     loaded: Option<&ScenarioFmus>,
-) -> PyResult<Vec<u8>> {
+) -> PyResult<Bound<'py, PyBytes>> {
     let measured: Measured = py.detach(|| match load(base, "toml", "sweep") {
         Err(e) => (Err(e.message), 0.0),
         Ok(base) => match theta {
@@ -447,7 +447,7 @@ fn sweep_run(
             }
         },
     });
-    encode(&measured)
+    Ok(PyBytes::new(py, &encode(&measured)?))
 }
 
 /// [`sweep_run`] on FMUs of its own: what a task runs where no [`SweepFmus`] serves it.
@@ -460,8 +460,7 @@ fn sweep_point<'py>(
     speed: f64,
     theta: Option<f64>,
 ) -> PyResult<Bound<'py, PyBytes>> {
-    let bytes = sweep_run(py, &base, class, speed, theta, None)?;
-    Ok(PyBytes::new(py, &bytes))
+    sweep_run(py, &base, class, speed, theta, None)
 }
 
 /// Our plant and controller, loaded once for the runs of one sweep that a Dask worker takes
@@ -519,7 +518,7 @@ impl SweepFmus {
         if self.loaded.is_some() {
             self.runs.fetch_add(1, Ordering::Relaxed);
         }
-        Ok(PyBytes::new(py, &bytes))
+        Ok(bytes)
     }
 }
 

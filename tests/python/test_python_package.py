@@ -307,7 +307,8 @@ def test_an_interrupted_sweep_leaves_nothing_to_the_next_one(cluster, cli_sweep)
     assert without_seconds(frame).equals(without_seconds(cli_sweep))
     assert settled(lambda: on_scheduler(client)) == []
     assert settled(lambda: {w: p for w, p in on_workers(client).items() if p}) == {}
-    assert interrupted.value is not None
+    # the caller sees its own exception, not one of the cleanup's
+    assert isinstance(interrupted.value, Interrupt)
     report("a sweep interrupted by its progress callback: its runs cancelled, the next sweep "
            "of the same grid gives its own rows")
 
