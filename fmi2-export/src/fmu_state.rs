@@ -10,7 +10,10 @@ use crate::instance::Core;
 use crate::Model;
 
 const MAGIC: &[u8; 8] = b"FMI2SNAP";
-const FORMAT_VERSION: u16 = 1;
+/// Raised whenever the snapshot's payload changes shape (a model's state gains or loses a
+/// field), so that a state saved by an earlier build is refused with a reason rather than
+/// decoded into the wrong fields. 2: the plant's integrator keeps its last step's increment.
+const FORMAT_VERSION: u16 = 2;
 const HEADER_LEN: usize = 8 + 2 + 8 + 4 + 4;
 
 #[derive(Clone)]

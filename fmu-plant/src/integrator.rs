@@ -93,6 +93,10 @@ pub struct Sdirk3 {
     /// communication steps (and in the FMU's state, so that a restored instance continues
     /// bit for bit).
     newton: Option<NewtonMatrix>,
+    /// The last accepted step's (h, h gamma k3): its last stage is its solution, so k3 is the
+    /// slope at the state the next step starts from, and h gamma k3 scaled to the next h is
+    /// that step's first stage increment to first order.
+    last_increment: Option<(f64, State)>,
 }
 
 fn to_newton(x: &State) -> State {
@@ -286,6 +290,7 @@ impl Sdirk3 {
             next_step: first_step,
             statistics: Statistics::default(),
             newton: None,
+            last_increment: None,
         }
     }
 
@@ -340,8 +345,9 @@ impl Sdirk3 {
                 ));
             }
             match self.attempt(system, t, &x, h, tol) {
-                Some((x_new, error)) if error <= 1.0 => {
+                Some((x_new, error, d3)) if error <= 1.0 => {
                     self.statistics.accepted += 1;
+                    self.last_increment = Some((h, d3));
                     t = if last { t1 } else { t + h };
                     x = x_new;
                     let factor = (SAFETY * error.max(1e-10).powf(ERROR_EXPONENT))
@@ -355,7 +361,7 @@ impl Sdirk3 {
                     };
                     self.next_step = proposed;
                 }
-                Some((_, error)) => {
+                Some((_, error, _)) => {
                     self.statistics.rejected += 1;
                     proposed = h
                         * (SAFETY * error.powf(ERROR_EXPONENT))
@@ -382,28 +388,43 @@ impl Sdirk3 {
         x: &State,
         h: f64,
         tol: &Tolerances,
-    ) -> Option<(State, f64)> {
+    ) -> Option<(State, f64, State)> {
         let hg = h * GAMMA;
-        let z_now = to_newton(x)[WHEEL_VELOCITY];
-        if let Some(kept) = self.newton.take().filter(|m| {
-            (m.hg - hg).abs() <= REUSE_SAME_STEP * hg && (m.z - z_now).abs() <= REUSE_Z * m.z.abs()
+        let z = to_newton(x)[WHEEL_VELOCITY];
+        // the first stage's increment h gamma f(x), to first order
+        let d0 = self.last_increment.map(|(h_last, d3)| d3 * (h / h_last));
+        let statistics = &mut self.statistics;
+        // (the kept matrix is borrowed where it lies: it is 27 numbers, and moving it out and
+        // back cost a copy each way on every step)
+        if let Some(kept) = self.newton.as_ref().filter(|m| {
+            (m.hg - hg).abs() <= REUSE_SAME_STEP * hg && (m.z - z).abs() <= REUSE_Z * m.z.abs()
         }) {
             let mut rate = 0.0;
             // without the full iteration: a stage the kept matrix does not solve is solved
             // again with a fresh one
-            if let Some(result) =
-                self.attempt_with(system, t, x, h, tol, Some(&kept), false, &mut rate)
-            {
-                if rate <= REUSE_RATE {
-                    self.newton = Some(kept);
+            let result = attempt_with(
+                statistics,
+                system,
+                t,
+                x,
+                h,
+                tol,
+                d0,
+                Some(kept),
+                false,
+                &mut rate,
+            );
+            if result.is_some() {
+                let keep = rate <= REUSE_RATE;
+                if !keep {
+                    self.newton = None;
                 }
-                return Some(result);
+                return result;
             }
         }
         // The three stages share h gamma: one Newton matrix, at the step's start, serves them
         // all (simplified Newton); a stage it does not solve falls back to the full iteration.
-        let z = to_newton(x)[WHEEL_VELOCITY];
-        let fresh = Lu5::factor(&newton_matrix_in_z(system, &system.at(t), x, z, hg)).map(|lu| {
+        self.newton = Lu5::factor(&newton_matrix_in_z(system, &system.at(t), x, z, hg)).map(|lu| {
             NewtonMatrix {
                 hg,
                 z,
@@ -411,219 +432,245 @@ impl Sdirk3 {
             }
         });
         let mut rate = 0.0;
-        let result = self.attempt_with(system, t, x, h, tol, fresh.as_ref(), true, &mut rate);
-        if rate <= REUSE_RATE {
-            self.newton = fresh;
+        let result = attempt_with(
+            statistics,
+            system,
+            t,
+            x,
+            h,
+            tol,
+            d0,
+            self.newton.as_ref(),
+            true,
+            &mut rate,
+        );
+        let keep = rate <= REUSE_RATE;
+        if !keep {
+            self.newton = None;
         }
         result
     }
+}
 
-    /// One SDIRK step of size h with the Newton matrix `matrix`; `rate` is raised to the
-    /// slowest contraction of the simplified Newton iterations.
-    #[allow(clippy::too_many_arguments)]
-    fn attempt_with<S: SqrtDampedSystem>(
-        &mut self,
-        system: &S,
-        t: f64,
-        x: &State,
-        h: f64,
-        tol: &Tolerances,
-        matrix: Option<&NewtonMatrix>,
-        full_newton: bool,
-        rate: &mut f64,
-    ) -> Option<(State, f64)> {
-        let hg = h * GAMMA;
-        let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
-        let lu = matrix.map(|m| &m.inverse);
-        let mut stage = |s: &mut Self, t: f64, base: &State, guess: &State| {
-            let at = system.at(t);
-            s.solve_stage(system, lu, &at, base, guess, hg, &weight, full_newton, rate)
+/// One SDIRK step of size h with the Newton matrix `matrix`, the first stage started from
+/// x + `d0` when given; `rate` is raised to the slowest contraction of the simplified Newton
+/// iterations.
+#[allow(clippy::too_many_arguments)]
+fn attempt_with<S: SqrtDampedSystem>(
+    statistics: &mut Statistics,
+    system: &S,
+    t: f64,
+    x: &State,
+    h: f64,
+    tol: &Tolerances,
+    d0: Option<State>,
+    matrix: Option<&NewtonMatrix>,
+    full_newton: bool,
+    rate: &mut f64,
+) -> Option<(State, f64, State)> {
+    let hg = h * GAMMA;
+    let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
+    let lu = matrix.map(|m| &m.inverse);
+    let mut stage = |t: f64, base: &State, guess: &State| {
+        let at = system.at(t);
+        solve_stage(
+            statistics,
+            system,
+            lu,
+            &at,
+            base,
+            guess,
+            hg,
+            &weight,
+            full_newton,
+            rate,
+        )
+    };
+    let guess1 = match d0 {
+        Some(d0) => x + d0,
+        None => *x,
+    };
+    let stage1 = stage(t + GAMMA * h, x, &guess1)?;
+    // The stages' increments d_i = Y_i - base_i = h gamma k_i: with them the tableau's
+    // weights are constants over gamma and no division by h gamma is needed.
+    let d1 = stage1 - x;
+    let base2 = x + d1 * (A21 / GAMMA);
+    // Each later stage starts from its base plus h gamma times the previous stage's slope.
+    let guess2 = base2 + d1;
+    let stage2 = stage(t + C2 * h, &base2, &guess2)?;
+    let d2 = stage2 - base2;
+    let base3 = x + d1 * (B1 / GAMMA) + d2 * (B2 / GAMMA);
+    let guess3 = base3 + d2;
+    let stage3 = stage(t + h, &base3, &guess3)?;
+    let d3 = stage3 - base3;
+
+    // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
+    // so that stiff, decayed components do not dominate it. With J the full Jacobian where
+    // the Newton matrix was evaluated, (I - h gamma J) dY/dw is that matrix (dz/dx dY/dw
+    // picks the z column), so the filter is dY/dw times its inverse: no second LU.
+    let raw_error = d1 * ((B1 - B1_HAT) / GAMMA) + d2 * ((B2 - B2_HAT) / GAMMA) + d3;
+    let filtered = matrix
+        .map(|m| newton_to_state_times(m.z, &(m.inverse * raw_error)))
+        .filter(|e| e.iter().all(|v| v.is_finite()))
+        .unwrap_or(raw_error);
+    let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
+    Some((stage3, weighted_rms(&filtered, &scale), d3))
+}
+
+/// The Jacobian with the damper's slope, bounded for the error filter only.
+fn full_jacobian<S: SqrtDampedSystem>(system: &S, at: &S::AtTime, x: &State) -> Jacobian {
+    let dv = (x[WHEEL_VELOCITY] - x[BODY_VELOCITY]).abs().max(1e-12);
+    let slope = 0.5 / dv.sqrt();
+    let mut j = system.jacobian_smooth(at, x);
+    let direction = system.sqrt_direction();
+    for row in 0..5 {
+        j[(row, WHEEL_VELOCITY)] += direction[row] * slope;
+        j[(row, BODY_VELOCITY)] -= direction[row] * slope;
+    }
+    j
+}
+
+/// Solves Y = base + h gamma f(t, Y): first by the simplified Newton iteration in the
+/// variables w with the inverse `lu` of the step's matrix (`None` if singular), then, if that does not converge, by the full
+/// Newton iteration in w. Where that is singular (a vanishing damper coefficient at
+/// dv = 0 leaves z without influence), it is solved in the plain state variables instead.
+#[allow(clippy::too_many_arguments)]
+fn solve_stage<S: SqrtDampedSystem>(
+    statistics: &mut Statistics,
+    system: &S,
+    lu: Option<&Jacobian>,
+    at: &S::AtTime,
+    base: &State,
+    guess: &State,
+    hg: f64,
+    weight: &State,
+    full_newton: bool,
+    rate: &mut f64,
+) -> Option<State> {
+    lu.and_then(|inverse| {
+        simplified_newton(
+            statistics, system, inverse, at, base, guess, hg, weight, rate,
+        )
+    })
+    .or_else(|| {
+        // the step's matrix is no longer fit to keep
+        *rate = f64::INFINITY;
+        if !full_newton {
+            return None;
+        }
+        [true, false]
+            .into_iter()
+            .find_map(|in_z| newton(statistics, system, at, base, guess, hg, weight, in_z))
+    })
+}
+
+/// Newton's method in w with a fixed matrix; `None` when it does not converge within
+/// [`MAX_SIMPLIFIED_ITERATIONS`] or stops contracting.
+#[allow(clippy::too_many_arguments)]
+fn simplified_newton<S: SqrtDampedSystem>(
+    statistics: &mut Statistics,
+    system: &S,
+    inverse: &Jacobian,
+    at: &S::AtTime,
+    base: &State,
+    guess: &State,
+    hg: f64,
+    weight: &State,
+    worst_rate: &mut f64,
+) -> Option<State> {
+    let mut w = to_newton(guess);
+    let mut y = *guess;
+    statistics.rhs_evaluations += 1;
+    let mut r = y - base - system.rhs(at, &y) * hg;
+    let mut previous_change = f64::INFINITY;
+    for _ in 0..MAX_SIMPLIFIED_ITERATIONS {
+        let delta = -(inverse * r);
+        w += delta;
+        let y_next = from_newton(&w);
+        if !y_next.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let change = weighted_sum_sq(&(y_next - y), weight);
+        y = y_next;
+        // The iteration contracts by the rate theta: what is left after this change is
+        // about theta / (1 - theta) times it. (No rate after the first iteration.)
+        let rate = (change / previous_change).sqrt();
+        if previous_change.is_finite() {
+            *worst_rate = worst_rate.max(rate);
+        }
+        if previous_change.is_finite()
+            && rate < 0.9
+            && (rate / (1.0 - rate)).powi(2) * change <= NEWTON_RATE_CONVERGED_SUM_SQ
+        {
+            return Some(y);
+        }
+        // a contraction rate near one will not converge in time: refactor instead
+        if rate >= 0.9 {
+            return None;
+        }
+        statistics.rhs_evaluations += 1;
+        r = y - base - system.rhs(at, &y) * hg;
+        if change <= NEWTON_CONVERGED_SUM_SQ
+            && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
+        {
+            return Some(y);
+        }
+        previous_change = change;
+    }
+    None
+}
+
+#[allow(clippy::too_many_arguments)]
+fn newton<S: SqrtDampedSystem>(
+    statistics: &mut Statistics,
+    system: &S,
+    at: &S::AtTime,
+    base: &State,
+    guess: &State,
+    hg: f64,
+    weight: &State,
+    in_z: bool,
+) -> Option<State> {
+    let forward = |w: &State| if in_z { from_newton(w) } else { *w };
+    let mut w = if in_z { to_newton(guess) } else { *guess };
+    let mut y = forward(&w);
+    let mut residual = |y: &State| {
+        statistics.rhs_evaluations += 1;
+        y - base - system.rhs(at, y) * hg
+    };
+    let mut r = residual(&y);
+    for _ in 0..MAX_NEWTON_ITERATIONS {
+        let newton_matrix = if in_z {
+            newton_matrix_in_z(system, at, &y, w[WHEEL_VELOCITY], hg)
+        } else {
+            Jacobian::identity() - full_jacobian(system, at, &y) * hg
         };
-        let stage1 = stage(self, t + GAMMA * h, x, x)?;
-        // The stages' increments d_i = Y_i - base_i = h gamma k_i: with them the tableau's
-        // weights are constants over gamma and no division by h gamma is needed.
-        let d1 = stage1 - x;
-        let base2 = x + d1 * (A21 / GAMMA);
-        // Each later stage starts from its base plus h gamma times the previous stage's slope.
-        let guess2 = base2 + d1;
-        let stage2 = stage(self, t + C2 * h, &base2, &guess2)?;
-        let d2 = stage2 - base2;
-        let base3 = x + d1 * (B1 / GAMMA) + d2 * (B2 / GAMMA);
-        let guess3 = base3 + d2;
-        let stage3 = stage(self, t + h, &base3, &guess3)?;
-        let d3 = stage3 - base3;
-
-        // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
-        // so that stiff, decayed components do not dominate it. With J the full Jacobian where
-        // the Newton matrix was evaluated, (I - h gamma J) dY/dw is that matrix (dz/dx dY/dw
-        // picks the z column), so the filter is dY/dw times its inverse: no second LU.
-        let raw_error = d1 * ((B1 - B1_HAT) / GAMMA) + d2 * ((B2 - B2_HAT) / GAMMA) + d3;
-        let filtered = matrix
-            .map(|m| newton_to_state_times(m.z, &(m.inverse * raw_error)))
-            .filter(|e| e.iter().all(|v| v.is_finite()))
-            .unwrap_or(raw_error);
-        let scale = tol.absolute + x.abs().sup(&stage3.abs()) * tol.relative;
-        Some((stage3, weighted_rms(&filtered, &scale)))
-    }
-
-    /// The Jacobian with the damper's slope, bounded for the error filter only.
-    fn full_jacobian<S: SqrtDampedSystem>(
-        &self,
-        system: &S,
-        at: &S::AtTime,
-        x: &State,
-    ) -> Jacobian {
-        let dv = (x[WHEEL_VELOCITY] - x[BODY_VELOCITY]).abs().max(1e-12);
-        let slope = 0.5 / dv.sqrt();
-        let mut j = system.jacobian_smooth(at, x);
-        let direction = system.sqrt_direction();
-        for row in 0..5 {
-            j[(row, WHEEL_VELOCITY)] += direction[row] * slope;
-            j[(row, BODY_VELOCITY)] -= direction[row] * slope;
+        let delta = Lu5::factor(&newton_matrix)?.solve(&(-r));
+        if !delta.iter().all(|v| v.is_finite()) {
+            return None;
         }
-        j
-    }
-
-    /// Solves Y = base + h gamma f(t, Y): first by the simplified Newton iteration in the
-    /// variables w with the inverse `lu` of the step's matrix (`None` if singular), then, if that does not converge, by the full
-    /// Newton iteration in w. Where that is singular (a vanishing damper coefficient at
-    /// dv = 0 leaves z without influence), it is solved in the plain state variables instead.
-    #[allow(clippy::too_many_arguments)]
-    fn solve_stage<S: SqrtDampedSystem>(
-        &mut self,
-        system: &S,
-        lu: Option<&Jacobian>,
-        at: &S::AtTime,
-        base: &State,
-        guess: &State,
-        hg: f64,
-        weight: &State,
-        full_newton: bool,
-        rate: &mut f64,
-    ) -> Option<State> {
-        lu.and_then(|inverse| {
-            self.simplified_newton(system, inverse, at, base, guess, hg, weight, rate)
-        })
-        .or_else(|| {
-            // the step's matrix is no longer fit to keep
-            *rate = f64::INFINITY;
-            if !full_newton {
-                return None;
+        // Damped update: halve until the residual does not grow.
+        let norm_before = weighted_sum_sq(&r, weight);
+        let mut step = 1.0;
+        let (mut w_next, mut y_next, mut r_next);
+        loop {
+            w_next = w + delta * step;
+            y_next = forward(&w_next);
+            r_next = residual(&y_next);
+            if weighted_sum_sq(&r_next, weight) <= norm_before || step < 1.0 / 16.0 {
+                break;
             }
-            [true, false]
-                .into_iter()
-                .find_map(|in_z| self.newton(system, at, base, guess, hg, weight, in_z))
-        })
-    }
-
-    /// Newton's method in w with a fixed matrix; `None` when it does not converge within
-    /// [`MAX_SIMPLIFIED_ITERATIONS`] or stops contracting.
-    #[allow(clippy::too_many_arguments)]
-    fn simplified_newton<S: SqrtDampedSystem>(
-        &mut self,
-        system: &S,
-        inverse: &Jacobian,
-        at: &S::AtTime,
-        base: &State,
-        guess: &State,
-        hg: f64,
-        weight: &State,
-        worst_rate: &mut f64,
-    ) -> Option<State> {
-        let mut w = to_newton(guess);
-        let mut y = *guess;
-        self.statistics.rhs_evaluations += 1;
-        let mut r = y - base - system.rhs(at, &y) * hg;
-        let mut previous_change = f64::INFINITY;
-        for _ in 0..MAX_SIMPLIFIED_ITERATIONS {
-            let delta = -(inverse * r);
-            w += delta;
-            let y_next = from_newton(&w);
-            if !y_next.iter().all(|v| v.is_finite()) {
-                return None;
-            }
-            let change = weighted_sum_sq(&(y_next - y), weight);
-            y = y_next;
-            // The iteration contracts by the rate theta: what is left after this change is
-            // about theta / (1 - theta) times it. (No rate after the first iteration.)
-            let rate = (change / previous_change).sqrt();
-            if previous_change.is_finite() {
-                *worst_rate = worst_rate.max(rate);
-            }
-            if previous_change.is_finite()
-                && rate < 0.9
-                && (rate / (1.0 - rate)).powi(2) * change <= NEWTON_RATE_CONVERGED_SUM_SQ
-            {
-                return Some(y);
-            }
-            // a contraction rate near one will not converge in time: refactor instead
-            if rate >= 0.9 {
-                return None;
-            }
-            self.statistics.rhs_evaluations += 1;
-            r = y - base - system.rhs(at, &y) * hg;
-            if change <= NEWTON_CONVERGED_SUM_SQ
-                && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
-            {
-                return Some(y);
-            }
-            previous_change = change;
+            step *= 0.5;
         }
-        None
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn newton<S: SqrtDampedSystem>(
-        &mut self,
-        system: &S,
-        at: &S::AtTime,
-        base: &State,
-        guess: &State,
-        hg: f64,
-        weight: &State,
-        in_z: bool,
-    ) -> Option<State> {
-        let forward = |w: &State| if in_z { from_newton(w) } else { *w };
-        let mut w = if in_z { to_newton(guess) } else { *guess };
-        let mut y = forward(&w);
-        let residual = |y: &State, s: &mut Self| {
-            s.statistics.rhs_evaluations += 1;
-            y - base - system.rhs(at, y) * hg
-        };
-        let mut r = residual(&y, self);
-        for _ in 0..MAX_NEWTON_ITERATIONS {
-            let newton_matrix = if in_z {
-                newton_matrix_in_z(system, at, &y, w[WHEEL_VELOCITY], hg)
-            } else {
-                Jacobian::identity() - self.full_jacobian(system, at, &y) * hg
-            };
-            let delta = Lu5::factor(&newton_matrix)?.solve(&(-r));
-            if !delta.iter().all(|v| v.is_finite()) {
-                return None;
-            }
-            // Damped update: halve until the residual does not grow.
-            let norm_before = weighted_sum_sq(&r, weight);
-            let mut step = 1.0;
-            let (mut w_next, mut y_next, mut r_next);
-            loop {
-                w_next = w + delta * step;
-                y_next = forward(&w_next);
-                r_next = residual(&y_next, self);
-                if weighted_sum_sq(&r_next, weight) <= norm_before || step < 1.0 / 16.0 {
-                    break;
-                }
-                step *= 0.5;
-            }
-            let change = weighted_sum_sq(&(y_next - y), weight);
-            w = w_next;
-            y = y_next;
-            r = r_next;
-            if change <= NEWTON_CONVERGED_SUM_SQ
-                && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
-            {
-                return Some(y);
-            }
+        let change = weighted_sum_sq(&(y_next - y), weight);
+        w = w_next;
+        y = y_next;
+        r = r_next;
+        if change <= NEWTON_CONVERGED_SUM_SQ
+            && weighted_sum_sq(&r, weight) <= NEWTON_CONVERGED_SUM_SQ
+        {
+            return Some(y);
         }
-        None
     }
+    None
 }
