@@ -22,8 +22,29 @@ const B2: f64 = (6.0 * GAMMA * GAMMA - 20.0 * GAMMA + 5.0) / 4.0;
 /// Embedded weights (B1_HAT, B2_HAT, 0): order 2 from the first two stages.
 const B2_HAT: f64 = (1.0 - 2.0 * GAMMA) / (1.0 - GAMMA);
 const B1_HAT: f64 = 1.0 - B2_HAT;
-/// Local error of the embedded pair is O(h^3).
+/// Local error of the embedded pair is O(h^3): the step size scales with error^(-1/3).
 const ERROR_EXPONENT: f64 = -1.0 / 3.0;
+
+/// x^(-1/3) for the step-size control, to about 3e-10 relative for positive finite x (powf
+/// for anything else). libm's `pow` sat on the integrator's critical path (the next step
+/// waits for its size) with a latency of 35 to 45 ns; this is three Newton iterations for
+/// y^-3 = x from a guess read off the exponent bits (3.4 % off), with no division. The step
+/// taken divides the communication interval into a whole number of parts, so the size
+/// proposed matters only through that number: 3e-10 never moved a step on the benchmarks.
+#[inline]
+fn inverse_cube_root(x: f64) -> f64 {
+    if !(x > 0.0 && x.is_finite()) {
+        return x.powf(ERROR_EXPONENT);
+    }
+    // the exponent (and mantissa) divided by -3 in the bits, about a tuned offset
+    let mut y = f64::from_bits(0x553E_F0FF_289D_D796 - x.to_bits() / 3);
+    for _ in 0..3 {
+        // y (4 - x y^3) / 3, grouped so that the products run side by side
+        let y_third = y * (1.0 / 3.0);
+        y = y_third * (4.0 - (y * y) * (y * x));
+    }
+    y
+}
 const MAX_NEWTON_ITERATIONS: usize = 10;
 /// Iterations of the simplified Newton iteration (one matrix per step) before a stage falls
 /// back to the full Newton iteration.
@@ -350,7 +371,7 @@ impl Sdirk3 {
                     self.last_increment = Some((h, d3));
                     t = if last { t1 } else { t + h };
                     x = x_new;
-                    let factor = (SAFETY * error.max(1e-10).powf(ERROR_EXPONENT))
+                    let factor = (SAFETY * inverse_cube_root(error.max(1e-10)))
                         .clamp(MAX_SHRINK, MAX_GROWTH);
                     // A step shorter than proposed (to divide the interval evenly) proposes
                     // no less than was proposed before it, unless its error says so.
@@ -364,7 +385,7 @@ impl Sdirk3 {
                 Some((_, error, _)) => {
                     self.statistics.rejected += 1;
                     proposed = h
-                        * (SAFETY * error.powf(ERROR_EXPONENT))
+                        * (SAFETY * inverse_cube_root(error))
                             .clamp(MAX_SHRINK, 1.0 / MAX_GROWTH.sqrt());
                 }
                 None => {
@@ -471,13 +492,16 @@ fn attempt_with<S: SqrtDampedSystem>(
     let hg = h * GAMMA;
     let weight = (tol.absolute + x.abs() * tol.relative).map(|s| 1.0 / s);
     let lu = matrix.map(|m| &m.inverse);
-    let mut stage = |t: f64, base: &State, guess: &State| {
-        let at = system.at(t);
+    // The inputs at the three stages' times, taken before any stage is solved: they depend on
+    // no stage, and taken together their exponentials (the spool's lag) overlap instead of
+    // each waiting at the head of its stage.
+    let at = [t + GAMMA * h, t + C2 * h, t + h].map(|t| system.at(t));
+    let mut stage = |at: &S::AtTime, base: &State, guess: &State| {
         solve_stage(
             statistics,
             system,
             lu,
-            &at,
+            at,
             base,
             guess,
             hg,
@@ -490,18 +514,18 @@ fn attempt_with<S: SqrtDampedSystem>(
         Some(d0) => x + d0,
         None => *x,
     };
-    let stage1 = stage(t + GAMMA * h, x, &guess1)?;
+    let stage1 = stage(&at[0], x, &guess1)?;
     // The stages' increments d_i = Y_i - base_i = h gamma k_i: with them the tableau's
     // weights are constants over gamma and no division by h gamma is needed.
     let d1 = stage1 - x;
     let base2 = x + d1 * (A21 / GAMMA);
     // Each later stage starts from its base plus h gamma times the previous stage's slope.
     let guess2 = base2 + d1;
-    let stage2 = stage(t + C2 * h, &base2, &guess2)?;
+    let stage2 = stage(&at[1], &base2, &guess2)?;
     let d2 = stage2 - base2;
     let base3 = x + d1 * (B1 / GAMMA) + d2 * (B2 / GAMMA);
     let guess3 = base3 + d2;
-    let stage3 = stage(t + h, &base3, &guess3)?;
+    let stage3 = stage(&at[2], &base3, &guess3)?;
     let d3 = stage3 - base3;
 
     // Difference to the embedded second-order solution, filtered by (I - h gamma J)^-1
@@ -673,4 +697,28 @@ fn newton<S: SqrtDampedSystem>(
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Against libm's powf over the errors the step-size control sees (1e-10, its floor, up
+    /// to far beyond a rejection), on a logarithmic grid of 100 001 points.
+    #[test]
+    fn inverse_cube_root_agrees_with_powf() {
+        let worst = (0..=100_000)
+            .map(|i| 10f64.powf(-10.0 + 22.0 * i as f64 / 100_000.0))
+            .map(|x| (inverse_cube_root(x) / x.powf(ERROR_EXPONENT) - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 3e-10, "worst relative difference {worst:e}");
+    }
+
+    #[test]
+    fn inverse_cube_root_leaves_the_odd_cases_to_powf() {
+        assert_eq!(inverse_cube_root(f64::INFINITY), 0.0);
+        assert_eq!(inverse_cube_root(0.0), f64::INFINITY);
+        assert!(inverse_cube_root(f64::NAN).is_nan());
+        assert!(inverse_cube_root(-1.0).is_nan());
+    }
 }
