@@ -115,8 +115,9 @@ pub struct Sdirk3 {
     /// bit for bit).
     newton: Option<NewtonMatrix>,
     /// The last accepted step's (h, h gamma k3): its last stage is its solution, so k3 is the
-    /// slope at the state the next step starts from, and h gamma k3 scaled to the next h is
-    /// that step's first stage increment to first order.
+    /// slope at the state the next step starts from (under that step's inputs: at a
+    /// communication point the road and the current change), and h gamma k3 scaled to the next
+    /// h is that step's first stage increment to first order: the first stage's start.
     last_increment: Option<(f64, State)>,
 }
 
@@ -400,8 +401,9 @@ impl Sdirk3 {
         Ok(x)
     }
 
-    /// One SDIRK step of size h; `None` when a stage's Newton iteration did not converge.
-    /// With the previous step's Newton matrix when it may serve, else with a fresh one.
+    /// One SDIRK step of size h: (solution, weighted error, the last stage's increment), `None`
+    /// when a stage's Newton iteration did not converge. With the previous step's Newton matrix
+    /// when it may serve, else with a fresh one.
     fn attempt<S: SqrtDampedSystem>(
         &mut self,
         system: &S,
@@ -474,8 +476,8 @@ impl Sdirk3 {
 }
 
 /// One SDIRK step of size h with the Newton matrix `matrix`, the first stage started from
-/// x + `d0` when given; `rate` is raised to the slowest contraction of the simplified Newton
-/// iterations.
+/// x + `d0` when given: (solution, weighted error, the last stage's increment). `rate` is
+/// raised to the slowest contraction of the simplified Newton iterations.
 #[allow(clippy::too_many_arguments)]
 fn attempt_with<S: SqrtDampedSystem>(
     statistics: &mut Statistics,
