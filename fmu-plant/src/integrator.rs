@@ -24,6 +24,22 @@ const B2_HAT: f64 = (1.0 - 2.0 * GAMMA) / (1.0 - GAMMA);
 const B1_HAT: f64 = 1.0 - B2_HAT;
 /// Local error of the embedded pair is O(h^3): the step size scales with error^(-1/3).
 const ERROR_EXPONENT: f64 = -1.0 / 3.0;
+const MAX_NEWTON_ITERATIONS: usize = 10;
+/// Iterations of the simplified Newton iteration (one matrix per step) before a stage falls
+/// back to the full Newton iteration.
+const MAX_SIMPLIFIED_ITERATIONS: usize = 7;
+const NEWTON_CONVERGED: f64 = 1e-3;
+const SAFETY: f64 = 0.9;
+const MAX_GROWTH: f64 = 4.0;
+/// A step reuses the previous step's Newton matrix when its h is the same (within this
+/// relative difference: a communication interval's last step is t1 - t, which rounds) and
+/// every stage of the previous step contracted at least this fast.
+const REUSE_SAME_STEP: f64 = 1e-9;
+const REUSE_RATE: f64 = 0.05;
+/// ... and when z = sqrt(|dv|) sgn(dv) has moved by at most this fraction of itself (the
+/// damper's stiffness is C_n / (2 |z|): near dv = 0 it changes fast).
+const REUSE_Z: f64 = 0.02;
+const MAX_SHRINK: f64 = 0.2;
 
 /// x^(-1/3) for the step-size control, to about 3e-10 relative for positive finite x (powf
 /// for anything else). libm's `pow` sat on the integrator's critical path (the next step
@@ -45,22 +61,6 @@ fn inverse_cube_root(x: f64) -> f64 {
     }
     y
 }
-const MAX_NEWTON_ITERATIONS: usize = 10;
-/// Iterations of the simplified Newton iteration (one matrix per step) before a stage falls
-/// back to the full Newton iteration.
-const MAX_SIMPLIFIED_ITERATIONS: usize = 7;
-const NEWTON_CONVERGED: f64 = 1e-3;
-const SAFETY: f64 = 0.9;
-const MAX_GROWTH: f64 = 4.0;
-/// A step reuses the previous step's Newton matrix when its h is the same (within this
-/// relative difference: a communication interval's last step is t1 - t, which rounds) and
-/// every stage of the previous step contracted at least this fast.
-const REUSE_SAME_STEP: f64 = 1e-9;
-const REUSE_RATE: f64 = 0.05;
-/// ... and when z = sqrt(|dv|) sgn(dv) has moved by at most this fraction of itself (the
-/// damper's stiffness is C_n / (2 |z|): near dv = 0 it changes fast).
-const REUSE_Z: f64 = 0.02;
-const MAX_SHRINK: f64 = 0.2;
 
 /// The right-hand side split as the integrator needs it.
 pub trait SqrtDampedSystem {
@@ -419,13 +419,14 @@ impl Sdirk3 {
         let statistics = &mut self.statistics;
         // (the kept matrix is borrowed where it lies: it is 27 numbers, and moving it out and
         // back cost a copy each way on every step)
-        if let Some(kept) = self.newton.as_ref().filter(|m| {
+        let kept = self.newton.as_ref().filter(|m| {
             (m.hg - hg).abs() <= REUSE_SAME_STEP * hg && (m.z - z).abs() <= REUSE_Z * m.z.abs()
-        }) {
-            let mut rate = 0.0;
-            // without the full iteration: a stage the kept matrix does not solve is solved
-            // again with a fresh one
-            let result = attempt_with(
+        });
+        // without the full iteration: a stage the kept matrix does not solve is solved again
+        // with a fresh one
+        let mut rate = 0.0;
+        let mut result = kept.and_then(|kept| {
+            attempt_with(
                 statistics,
                 system,
                 t,
@@ -436,37 +437,25 @@ impl Sdirk3 {
                 Some(kept),
                 false,
                 &mut rate,
-            );
-            if result.is_some() {
-                let keep = rate <= REUSE_RATE;
-                if !keep {
-                    self.newton = None;
-                }
-                return result;
-            }
-        }
-        // The three stages share h gamma: one Newton matrix, at the step's start, serves them
-        // all (simplified Newton); a stage it does not solve falls back to the full iteration.
-        self.newton = Lu5::factor(&newton_matrix_in_z(system, &system.at(t), x, z, hg)).map(|lu| {
-            NewtonMatrix {
-                hg,
-                z,
-                inverse: lu.inverse(),
-            }
+            )
         });
-        let mut rate = 0.0;
-        let result = attempt_with(
-            statistics,
-            system,
-            t,
-            x,
-            h,
-            tol,
-            d0,
-            self.newton.as_ref(),
-            true,
-            &mut rate,
-        );
+        if result.is_none() {
+            // The three stages share h gamma: one Newton matrix, at the step's start, serves
+            // them all (simplified Newton); a stage it does not solve falls back to the full
+            // iteration.
+            self.newton =
+                Lu5::factor(&newton_matrix_in_z(system, &system.at(t), x, z, hg)).map(|lu| {
+                    NewtonMatrix {
+                        hg,
+                        z,
+                        inverse: lu.inverse(),
+                    }
+                });
+            rate = 0.0;
+            let fresh = self.newton.as_ref();
+            result = attempt_with(statistics, system, t, x, h, tol, d0, fresh, true, &mut rate);
+        }
+        // the next step keeps the matrix only if every stage contracted fast with it
         let keep = rate <= REUSE_RATE;
         if !keep {
             self.newton = None;
