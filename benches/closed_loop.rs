@@ -4,7 +4,7 @@
 //!
 //! `scripts/bench` runs this and the fmpy loop side by side and prints the ratios.
 //! Run alone: cargo bench --bench closed_loop; `-- direct` times the direct path only, and
-//! `-- master` and `-- direct-once` run one path once (for a profiler).
+//! `-- master`, `-- raw` and `-- direct-once` run one path once (for a profiler).
 //!
 //! The direct path's accuracy is printed beside its time: body.position against the same
 //! loop at the plant's tightest tolerance (rtol 1e-10), and the measures of the run
@@ -181,6 +181,93 @@ fn master(scenario: &Scenario, every_column: bool) -> (f64, f64, f64) {
     )
 }
 
+/// The six FMI calls of a communication step made by hand on the same instances as the
+/// master's, with no engine in between: what any master that makes these calls must spend.
+/// (loop [s], RMS body acceleration)
+fn raw_calls(scenario: &Scenario) -> (f64, f64) {
+    let (master, setup) =
+        active_suspension::system::assemble(scenario, true).expect("the master assembles");
+    let index = |name: &str| {
+        master
+            .components
+            .iter()
+            .position(|c| c.name == name)
+            .expect("component")
+    };
+    let (p, c) = (index("plant"), index("controller"));
+    let between = |from: usize, to: usize| -> (Vec<u32>, Vec<u32>) {
+        master
+            .connections
+            .iter()
+            .filter(|k| k.from.0 == from && k.to.0 == to)
+            .map(|k| (k.from.1, k.to.1))
+            .unzip()
+    };
+    let (mut plant_out, controller_in) = between(p, c);
+    let (controller_out, plant_in) = between(c, p);
+    assert_eq!(master.externals.len(), 1, "one external, the road");
+    let road = &master.externals[0];
+    let acceleration = master
+        .probes
+        .iter()
+        .find(|q| q.name == "plant:body.acceleration")
+        .expect("probe")
+        .value_reference;
+    plant_out.push(acceleration);
+    let mut plant_set = vec![road.to.1];
+    plant_set.extend(&plant_in);
+    let mut components = master.components;
+    let (first, second) = components.split_at_mut(p.max(c));
+    let (plant, controller) = if p < c {
+        (&mut first[p].simulator, &mut second[0].simulator)
+    } else {
+        (&mut second[0].simulator, &mut first[c].simulator)
+    };
+    let (start, stop, h) = (setup.start, setup.stop, setup.step);
+    let mut outputs = vec![0.0; plant_out.len()];
+    let mut command = vec![0.0; controller_out.len()];
+    let mut plant_values = vec![0.0; plant_set.len()];
+    let n = ((stop - start) / h).round() as u64;
+    let mut exchange =
+        |plant: &mut fmi2_import::Slave, controller: &mut fmi2_import::Slave, t: f64| {
+            plant.get_real(&plant_out, &mut outputs).expect("get");
+            controller
+                .set_real(&controller_in, &outputs[..controller_in.len()])
+                .expect("set");
+            controller
+                .get_real(&controller_out, &mut command)
+                .expect("get");
+            plant_values[0] = (road.signal)(t);
+            plant_values[1..].copy_from_slice(&command);
+            plant.set_real(&plant_set, &plant_values).expect("set");
+            outputs[controller_in.len()]
+        };
+    for s in [&mut *plant, &mut *controller] {
+        s.setup_experiment(None, start, Some(stop)).expect("setup");
+        s.enter_initialization_mode().expect("init");
+    }
+    exchange(plant, controller, start);
+    for s in [&mut *plant, &mut *controller] {
+        s.exit_initialization_mode().expect("exit");
+    }
+    let mut sum_sq = 0.0;
+    let started = Instant::now();
+    for k in 0..=n {
+        let t = start + k as f64 * h;
+        let acceleration = exchange(plant, controller, t);
+        if k > 0 {
+            sum_sq += acceleration * acceleration;
+        }
+        if k == n {
+            break;
+        }
+        controller.do_step(t, h).expect("step");
+        plant.do_step(t, h).expect("step");
+    }
+    let looped = started.elapsed().as_secs_f64();
+    (looped, (sum_sq / n as f64).sqrt())
+}
+
 /// max |body.position - reference| over the run, the run's measures and the integrator's
 /// counters as JSON.
 fn direct_accuracy(stop: f64, h: f64) -> (f64, String) {
@@ -232,6 +319,15 @@ fn main() {
         );
         return;
     }
+    if std::env::args().any(|a| a == "raw") {
+        // the calls by hand once, for a profiler
+        let (seconds, rms) = raw_calls(&scenario);
+        println!(
+            "the six FMI calls by hand: {:.2} us / step, RMS acc {rms:.5}",
+            seconds / steps * 1e6
+        );
+        return;
+    }
     if direct_only {
         let (direct_s, direct_rms) = best((0..REPEATS).map(|_| direct(stop, h)));
         let (error, measures) = direct_accuracy(stop, h);
@@ -245,14 +341,17 @@ fn main() {
     }
     // interleaved repeats, best of each: the two share the machine's noise
     let mut d = Vec::new();
+    let mut raw = Vec::new();
     let mut m = Vec::new();
     let mut all = Vec::new();
     for _ in 0..REPEATS {
         d.push(direct(stop, h));
+        raw.push(raw_calls(&scenario));
         m.push(master(&scenario, false));
         all.push(master(&scenario, true));
     }
     let (direct_s, direct_rms) = best(d.into_iter());
+    let (raw_s, raw_rms) = best(raw.into_iter());
     let assemble_s = m.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
     let (master_s, master_rms) = best(m.iter().map(|r| (r.1, r.2)));
     let (recording_s, recording_rms) = best(all.iter().map(|r| (r.1, r.2)));
@@ -263,6 +362,7 @@ fn main() {
     );
     for (label, s, rms) in [
         ("direct in-process (no FMI)", direct_s, direct_rms),
+        ("the six FMI calls by hand", raw_s, raw_rms),
         ("Rust master (FMUs via C ABI)", master_s, master_rms),
         ("  recording what a run records", recording_s, recording_rms),
     ] {
@@ -277,11 +377,12 @@ fn main() {
         assemble_s * 1e3
     );
     println!(
-        "master / direct = {:.3} ({:.3} recording a run's columns)",
+        "master / direct = {:.3} ({:.3} recording a run's columns); the calls by hand / direct = {:.3}",
         master_s / direct_s,
-        recording_s / direct_s
+        recording_s / direct_s,
+        raw_s / direct_s
     );
     let (error, measures) = direct_accuracy(stop, h);
     println!("direct path: max |x1 - x1(rtol 1e-10)| = {error:.2e} m");
-    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"recording_s\": {recording_s}, \"assemble_s\": {assemble_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
+    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"recording_s\": {recording_s}, \"raw_s\": {raw_s}, \"assemble_s\": {assemble_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"raw_rms\": {raw_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
 }

@@ -419,10 +419,7 @@ fn groups(items: impl Iterator<Item = (usize, usize, u32, Kind)>, components: us
 /// they have grown to the largest group.
 #[derive(Default)]
 struct Buffers {
-    reals: Vec<f64>,
-    integers: Vec<i32>,
-    booleans: Vec<bool>,
-    strings: Vec<String>,
+    values: Store,
     value_references: Vec<u32>,
 }
 
@@ -463,9 +460,6 @@ struct Plan {
     /// Per receiver: the sources of its connections that feed through, by source component
     /// and type (read in the receiver's turn of a one-pass update).
     feedthrough_sources_of: Vec<Vec<Group>>,
-    /// The connections' sources that do not feed through, by source component and type:
-    /// their values do not depend on any input, so a one-pass update reads them first.
-    direct_sources: Vec<Group>,
     /// Every connection's source, by source component and type (for Jacobi).
     all_sources: Vec<Group>,
     /// Per receiver: its connected inputs, by type (`component` is the receiver); a
@@ -473,6 +467,10 @@ struct Plan {
     inputs_of: Vec<Vec<Group>>,
     /// Per receiver: the externals that drive it.
     externals_of: Vec<Vec<usize>>,
+    /// Per receiver: the set calls of its connected inputs (values from [`Plan::read`]).
+    input_sets: Vec<Vec<SetCall>>,
+    /// The one-pass step compiled (used when [`Plan::one_pass`]).
+    program: OnePass,
     /// Receivers with connected inputs, in [`Master::schedule`] order.
     schedule: Vec<usize>,
     /// Receivers with connected or external inputs, in [`Master::schedule`] order.
@@ -590,12 +588,6 @@ impl<'a, S: Simulator> Master<'a, S> {
         };
         let sources_of = sources_of_where(&|_| true);
         let feedthrough_sources_of = sources_of_where(&|c| c.feedthrough);
-        let direct_sources = groups(
-            (0..connections)
-                .filter(|&k| !self.connections[k].feedthrough)
-                .map(source),
-            n,
-        );
         let all_sources = groups((0..connections).map(source), n);
         let externals_of: Vec<Vec<usize>> = (0..n)
             .map(|r| {
@@ -694,13 +686,18 @@ impl<'a, S: Simulator> Master<'a, S> {
             n,
         );
         let width = 1 + self.externals.len() + self.probes.len();
-        Ok(Plan {
+        let input_sets = inputs_of
+            .iter()
+            .map(|groups| set_calls(groups, &[], |_| 0, |k| k))
+            .collect();
+        let mut plan = Plan {
             sources_of,
             feedthrough_sources_of,
-            direct_sources,
             all_sources,
             inputs_of,
             externals_of,
+            input_sets,
+            program: OnePass::default(),
             schedule,
             turns,
             one_pass,
@@ -715,7 +712,9 @@ impl<'a, S: Simulator> Master<'a, S> {
             external_values: vec![0.0; self.externals.len()],
             row: vec![Value::Real(0.0); width],
             buffers: Buffers::default(),
-        })
+        };
+        plan.program = OnePass::compile(self, &plan);
+        Ok(plan)
     }
 
     /// Runs from `setup.start` to `setup.stop`, keeping every row in memory. The simulators
@@ -823,8 +822,7 @@ impl<'a, S: Simulator> Master<'a, S> {
                     if one_pass {
                         self.update_in_one_pass(t, &mut plan, record)?;
                         if record {
-                            self.read_probes_of(&mut plan, ProbeReads::Late)?;
-                            self.emit_row(&mut plan, observer)?;
+                            observer.row(&plan.row)?;
                         }
                     } else {
                         self.propagate_to_fixed_point(&mut plan)?;
@@ -844,7 +842,7 @@ impl<'a, S: Simulator> Master<'a, S> {
                         self.read_probes(t, &mut plan)?;
                     }
                     for r in 0..self.components.len() {
-                        self.write_inputs(r, &mut plan, false)?;
+                        self.write_inputs(r, &mut plan)?;
                     }
                     if record {
                         self.emit_row(&mut plan, observer)?;
@@ -863,7 +861,7 @@ impl<'a, S: Simulator> Master<'a, S> {
                     for i in 0..plan.order.len() {
                         let c = plan.order[i];
                         self.read_groups(&mut plan, Reads::SourcesOf(c))?;
-                        self.write_inputs(c, &mut plan, false)?;
+                        self.write_inputs(c, &mut plan)?;
                         if let Some(end) = self.step_one(c, t, h, observer)? {
                             ended = Some(end);
                             break;
@@ -987,78 +985,26 @@ impl<'a, S: Simulator> Master<'a, S> {
         let groups = match which {
             Reads::AllSources => &plan.all_sources,
             Reads::SourcesOf(r) => &plan.sources_of[r],
-            Reads::FeedthroughSourcesOf(r) => &plan.feedthrough_sources_of[r],
-            Reads::DirectSources => &plan.direct_sources,
         };
         for g in groups {
-            get_call(&mut self.components, g, &mut plan.buffers)?;
+            get_group(&mut self.components, g, &mut plan.buffers)?;
             scatter(g, &mut plan.buffers, &mut plan.read, |_| None, &mut []);
         }
         Ok(())
     }
 
-    /// Sets the receiver's connected inputs whose value changed, one call per type; with
-    /// `externals`, its externals' values (as computed last) go in the same Real call.
-    fn write_inputs(
-        &mut self,
-        receiver: usize,
-        plan: &mut Plan,
-        externals: bool,
-    ) -> Result<bool, EngineError> {
+    /// Sets the receiver's connected inputs whose value changed, one call per type.
+    fn write_inputs(&mut self, receiver: usize, plan: &mut Plan) -> Result<bool, EngineError> {
         let mut any = false;
-        for g in &plan.inputs_of[receiver] {
-            let b = &mut plan.buffers;
-            let (read, set, primed) = (&plan.read, &mut plan.set, &mut plan.primed);
-            let externals_of: &[usize] = if externals && g.kind == Kind::Real {
-                &plan.externals_of[receiver]
-            } else {
-                &[]
-            };
-            // the buffers grow to the largest call once and are written in place after
-            let most = externals_of.len() + g.value_references.len();
-            let vrs = sized(&mut b.value_references, most);
-            let n = match g.kind {
-                Kind::Real => {
-                    let out = sized(&mut b.reals, most);
-                    for (i, &e) in externals_of.iter().enumerate() {
-                        vrs[i] = self.externals[e].to.1;
-                        out[i] = plan.external_values[e];
-                    }
-                    let (from, to) = (&read.reals, &mut set.reals);
-                    let first = externals_of.len();
-                    first
-                        + changed_values(g, from, to, primed, &mut vrs[first..], &mut out[first..])
-                }
-                Kind::Integer => {
-                    let out = sized(&mut b.integers, most);
-                    let (from, to) = (&read.integers, &mut set.integers);
-                    changed_values(g, from, to, primed, vrs, out)
-                }
-                Kind::Boolean => {
-                    let out = sized(&mut b.booleans, most);
-                    let (from, to) = (&read.booleans, &mut set.booleans);
-                    changed_values(g, from, to, primed, vrs, out)
-                }
-                Kind::String => {
-                    let out = sized(&mut b.strings, most);
-                    let (from, to) = (&read.strings, &mut set.strings);
-                    changed_values(g, from, to, primed, vrs, out)
-                }
-            };
-            if n == 0 {
-                continue;
-            }
-            any = true;
-            let component = &mut self.components[receiver];
-            let sim = &mut component.simulator;
-            let vrs = &b.value_references[..n];
-            let r = match g.kind {
-                Kind::Real => sim.set_real(vrs, &b.reals[..n]),
-                Kind::Integer => sim.set_integer(vrs, &b.integers[..n]),
-                Kind::Boolean => sim.set_boolean(vrs, &b.booleans[..n]),
-                Kind::String => sim.set_string(vrs, &b.strings[..n]),
-            };
-            call(component, r)?;
+        for s in &plan.input_sets[receiver] {
+            any |= set_changed(
+                &mut self.components,
+                s,
+                &plan.read,
+                &mut plan.set,
+                &mut plan.primed,
+                &mut plan.buffers,
+            )?;
         }
         Ok(any)
     }
@@ -1071,7 +1017,7 @@ impl<'a, S: Simulator> Master<'a, S> {
             for i in 0..plan.schedule.len() {
                 let receiver = plan.schedule[i];
                 self.read_groups(plan, Reads::SourcesOf(receiver))?;
-                changed |= self.write_inputs(receiver, plan, false)?;
+                changed |= self.write_inputs(receiver, plan)?;
             }
             if !changed {
                 return Ok(pass);
@@ -1083,16 +1029,17 @@ impl<'a, S: Simulator> Master<'a, S> {
     }
 
     /// Sampled data when the feedthrough connections form no loop: the same inputs as
-    /// [`Self::propagate_to_fixed_point`] in one pass and fewer calls. Outputs that do not
-    /// feed through depend on no input, so they are read first, all of a component's in one
-    /// call. Then each receiver in [`Self::schedule`] order reads the outputs feeding it
-    /// through, which come from receivers earlier in the order whose inputs are final, and
-    /// gets its connected and external inputs in one call per type. A second pass would
-    /// change nothing.
+    /// [`Self::propagate_to_fixed_point`] in one pass and fewer calls, by the run's
+    /// [`OnePass`]. Outputs that do not feed through depend on no input, so they are read
+    /// first, all of a component's in one call. Then each receiver in [`Self::schedule`] order
+    /// reads the outputs feeding it through, which come from receivers earlier in the order
+    /// whose inputs are final, and gets its connected and external inputs in one call per
+    /// type. A second pass would change nothing.
     ///
-    /// With `record`, the probes that do not feed through, of components read first, are read
-    /// in the same calls (and the row's time and externals filled in); the others are left
-    /// for [`ProbeReads::Late`].
+    /// With `record` the row is filled in: the probes that do not feed through, of components
+    /// read first, come with those first calls, the others are read after the inputs are set.
+    /// (A component whose outputs nobody reads before its inputs are set is read once, after:
+    /// an FMU that refreshes its outputs lazily computes them once per step.)
     fn update_in_one_pass(
         &mut self,
         t: f64,
@@ -1101,25 +1048,58 @@ impl<'a, S: Simulator> Master<'a, S> {
     ) -> Result<(), EngineError> {
         if record {
             self.fill_row_head(t, plan);
-            let first = 1 + self.externals.len();
-            let connections = self.connections.len();
-            for g in &plan.direct_sources_and_probes {
-                get_call(&mut self.components, g, &mut plan.buffers)?;
-                scatter(
-                    g,
-                    &mut plan.buffers,
-                    &mut plan.read,
-                    |slot| slot.checked_sub(connections).map(|p| first + p),
-                    &mut plan.row,
-                );
-            }
-        } else {
-            self.read_groups(plan, Reads::DirectSources)?;
         }
-        for i in 0..plan.turns.len() {
-            let receiver = plan.turns[i];
-            self.read_groups(plan, Reads::FeedthroughSourcesOf(receiver))?;
-            self.write_inputs(receiver, plan, true)?;
+        let components = &mut self.components;
+        let program = &mut plan.program;
+        let registers = &mut program.registers;
+        let read = |components: &mut [Component<S>], g: &GetCall, n: usize, into: &mut Store| {
+            if n == 0 {
+                return Ok(());
+            }
+            let vrs = &g.value_references[..n];
+            get_call(components, (g.component, g.kind), vrs, into, g.start)
+        };
+        for g in &program.first {
+            let n = if record {
+                g.value_references.len()
+            } else {
+                g.unrecorded
+            };
+            read(components, g, n, registers)?;
+        }
+        for (gets, sets) in &program.turns {
+            for g in gets {
+                read(components, g, g.value_references.len(), registers)?;
+            }
+            for s in sets {
+                let values = &plan.external_values;
+                set_every(
+                    components,
+                    s,
+                    registers,
+                    values,
+                    &mut plan.set,
+                    &mut plan.buffers,
+                )?;
+            }
+        }
+        if !record {
+            return Ok(());
+        }
+        for g in &program.late {
+            read(components, g, g.value_references.len(), registers)?;
+        }
+        for &(cell, kind, r) in &program.cells {
+            let cell = &mut plan.row[cell];
+            match kind {
+                Kind::Real => set_real_cell(cell, registers.reals[r]),
+                Kind::Integer => *cell = Value::Integer(registers.integers[r]),
+                Kind::Boolean => *cell = Value::Boolean(registers.booleans[r]),
+                Kind::String => match cell {
+                    Value::String(text) => text.clone_from(&registers.strings[r]),
+                    other => *other = Value::String(registers.strings[r].clone()),
+                },
+            }
         }
         Ok(())
     }
@@ -1156,18 +1136,9 @@ impl<'a, S: Simulator> Master<'a, S> {
     /// Fills the row's time, externals and the probes read from their simulators.
     fn read_probes(&mut self, t: f64, plan: &mut Plan) -> Result<(), EngineError> {
         self.fill_row_head(t, plan);
-        self.read_probes_of(plan, ProbeReads::All)
-    }
-
-    /// Reads probes into the row (all, or those left by a one-pass update).
-    fn read_probes_of(&mut self, plan: &mut Plan, which: ProbeReads) -> Result<(), EngineError> {
         let first = 1 + self.externals.len();
-        let groups = match which {
-            ProbeReads::All => &plan.probe_reads,
-            ProbeReads::Late => &plan.late_probe_reads,
-        };
-        for g in groups {
-            get_call(&mut self.components, g, &mut plan.buffers)?;
+        for g in &plan.probe_reads {
+            get_group(&mut self.components, g, &mut plan.buffers)?;
             scatter(
                 g,
                 &mut plan.buffers,
@@ -1213,39 +1184,29 @@ impl<'a, S: Simulator> Master<'a, S> {
 }
 
 #[derive(Clone, Copy)]
-enum ProbeReads {
-    All,
-    /// those a one-pass update did not read
-    Late,
-}
-
-#[derive(Clone, Copy)]
 enum Reads {
     AllSources,
     SourcesOf(usize),
-    FeedthroughSourcesOf(usize),
-    DirectSources,
 }
 
-/// Writes to the front of `vrs` and `out` the group's connections whose value in `read`
-/// differs from the one last set in `set` (or that were never set), records them as set and
-/// returns their number. `vrs` and `out` hold at least one place per connection of the group.
-fn changed_values<T: Clone + PartialEq>(
-    g: &Group,
-    read: &[T],
+/// Writes to the front of `vrs` and `out` the inputs (value reference, value, connection)
+/// whose value differs from the one last set in `set` (or that were never set), records them
+/// as set and returns their number. `vrs` and `out` hold at least one place per input.
+fn changed_values<'v, T: Clone + PartialEq + 'v>(
+    inputs: impl Iterator<Item = (u32, &'v T, usize)>,
     set: &mut [T],
     primed: &mut [bool],
     vrs: &mut [u32],
     out: &mut [T],
 ) -> usize {
     let mut n = 0;
-    for (&vr, &k) in g.value_references.iter().zip(&g.slots) {
-        if std::mem::replace(&mut primed[k], true) && set[k] == read[k] {
+    for (vr, x, k) in inputs {
+        if std::mem::replace(&mut primed[k], true) && set[k] == *x {
             continue;
         }
-        set[k].clone_from(&read[k]);
+        set[k].clone_from(x);
         vrs[n] = vr;
-        out[n].clone_from(&read[k]);
+        out[n].clone_from(x);
         n += 1;
     }
     n
@@ -1259,21 +1220,334 @@ fn sized<T: Default + Clone>(buffer: &mut Vec<T>, n: usize) -> &mut [T] {
     &mut buffer[..n]
 }
 
-/// One get call of the group's type into the buffer of that type, every Real checked finite.
-fn get_call<S: Simulator>(
+/// A get call of a one-pass step: its values land in the registers of its type from `start`
+/// on, in the order of `value_references`.
+struct GetCall {
+    component: usize,
+    kind: Kind,
+    value_references: Vec<u32>,
+    start: usize,
+    /// How many of the values a step that records no row reads: the connections' sources,
+    /// which come before the probes.
+    unrecorded: usize,
+}
+
+/// A set call of a receiver's inputs of one type: in a one-pass step the externals that
+/// drive it come first in its Real call.
+struct SetCall {
+    component: usize,
+    kind: Kind,
+    /// The externals' value references, then the connected inputs'.
+    value_references: Vec<u32>,
+    externals: Vec<usize>,
+    /// Per connected input: the register holding its source's value, and its connection.
+    sources: Vec<(usize, usize)>,
+}
+
+/// The sampled step when the feedthrough connections form no loop (see
+/// [`Master::update_in_one_pass`]), compiled once per run from the plan's groups: each get
+/// call reads straight into registers of its own, each set call gathers from them, and each
+/// recorded cell knows its register. The calls and their order are the plan's.
+#[derive(Default)]
+struct OnePass {
+    registers: Store,
+    /// The outputs that feed through nothing, with the probes read with them when recording.
+    first: Vec<GetCall>,
+    /// In [`Plan::turns`] order: the outputs feeding the receiver through, then its sets.
+    turns: Vec<(Vec<GetCall>, Vec<SetCall>)>,
+    /// The probes read after the inputs are set.
+    late: Vec<GetCall>,
+    /// (row cell, type, register) of every probe but those of externals' inputs.
+    cells: Vec<(usize, Kind, usize)>,
+}
+
+impl OnePass {
+    fn compile<S: Simulator>(master: &Master<'_, S>, plan: &Plan) -> OnePass {
+        let connections = master.connections.len();
+        let first_probe = 1 + master.externals.len();
+        let mut counts = [0usize; 4];
+        let mut source_of = vec![usize::MAX; connections];
+        let mut cells = Vec::new();
+        // `slot` maps a group's slot to a connection (Ok) or a probe (Err)
+        let mut get = |g: &Group, slot: &dyn Fn(usize) -> Result<usize, usize>| {
+            let count = &mut counts[kind_index(g.kind)];
+            let start = *count;
+            *count += g.slots.len();
+            for (i, &s) in g.slots.iter().enumerate() {
+                match slot(s) {
+                    Ok(k) => source_of[k] = start + i,
+                    Err(p) => cells.push((first_probe + p, g.kind, start + i)),
+                }
+            }
+            // up to the last connection: the probes come after the connections in a group
+            let unrecorded = g
+                .slots
+                .iter()
+                .rposition(|&s| slot(s).is_ok())
+                .map_or(0, |i| i + 1);
+            GetCall {
+                component: g.component,
+                kind: g.kind,
+                value_references: g.value_references.clone(),
+                start,
+                unrecorded,
+            }
+        };
+        let first = plan
+            .direct_sources_and_probes
+            .iter()
+            .map(|g| {
+                get(g, &|s| {
+                    if s < connections {
+                        Ok(s)
+                    } else {
+                        Err(s - connections)
+                    }
+                })
+            })
+            .collect();
+        let feeding: Vec<Vec<GetCall>> = plan
+            .turns
+            .iter()
+            .map(|&r| {
+                plan.feedthrough_sources_of[r]
+                    .iter()
+                    .map(|g| get(g, &Ok))
+                    .collect()
+            })
+            .collect();
+        let late = plan.late_probe_reads.iter().map(|g| get(g, &Err)).collect();
+        let turns = plan
+            .turns
+            .iter()
+            .zip(feeding)
+            .map(|(&r, gets)| {
+                let sets = set_calls(
+                    &plan.inputs_of[r],
+                    &plan.externals_of[r],
+                    |e| master.externals[e].to.1,
+                    |k| source_of[k],
+                );
+                (gets, sets)
+            })
+            .collect();
+        for &(probe, connection) in &plan.probe_inputs {
+            let kind = master.connections[connection].kind;
+            cells.push((first_probe + probe, kind, source_of[connection]));
+        }
+        let [reals, integers, booleans, strings] = counts;
+        OnePass {
+            registers: Store {
+                reals: vec![0.0; reals],
+                integers: vec![0; integers],
+                booleans: vec![false; booleans],
+                strings: vec![String::new(); strings],
+            },
+            first,
+            turns,
+            late,
+            cells,
+        }
+    }
+}
+
+fn kind_index(kind: Kind) -> usize {
+    match kind {
+        Kind::Real => 0,
+        Kind::Integer => 1,
+        Kind::Boolean => 2,
+        Kind::String => 3,
+    }
+}
+
+/// The inputs a set call gathers: (value reference, the value in `read`, connection).
+fn gathered<'v, T>(s: &'v SetCall, read: &'v [T]) -> impl Iterator<Item = (u32, &'v T, usize)> {
+    s.sources
+        .iter()
+        .zip(&s.value_references[s.externals.len()..])
+        .map(|(&(r, k), &vr)| (vr, &read[r], k))
+}
+
+/// Makes `s` with the connected inputs whose value in `read` changed (or that were never
+/// set), and no call when there is none. Whether it set any.
+fn set_changed<S: Simulator>(
     components: &mut [Component<S>],
-    g: &Group,
+    s: &SetCall,
+    read: &Store,
+    set: &mut Store,
+    primed: &mut [bool],
+    b: &mut Buffers,
+) -> Result<bool, EngineError> {
+    // the buffers grow to the largest call once and are written in place after
+    let most = s.value_references.len();
+    let vrs = sized(&mut b.value_references, most);
+    let values = &mut b.values;
+    let n = match s.kind {
+        Kind::Real => {
+            let out = sized(&mut values.reals, most);
+            changed_values(gathered(s, &read.reals), &mut set.reals, primed, vrs, out)
+        }
+        Kind::Integer => {
+            let out = sized(&mut values.integers, most);
+            changed_values(
+                gathered(s, &read.integers),
+                &mut set.integers,
+                primed,
+                vrs,
+                out,
+            )
+        }
+        Kind::Boolean => {
+            let out = sized(&mut values.booleans, most);
+            changed_values(
+                gathered(s, &read.booleans),
+                &mut set.booleans,
+                primed,
+                vrs,
+                out,
+            )
+        }
+        Kind::String => {
+            let out = sized(&mut values.strings, most);
+            changed_values(
+                gathered(s, &read.strings),
+                &mut set.strings,
+                primed,
+                vrs,
+                out,
+            )
+        }
+    };
+    if n == 0 {
+        return Ok(false);
+    }
+    let vrs = &b.value_references[..n];
+    set_values(&mut components[s.component], s.kind, vrs, values)?;
+    Ok(true)
+}
+
+/// Makes `s` with every value: its externals' (as computed last), then each connected input's
+/// from `read`, which also goes into `set`.
+fn set_every<S: Simulator>(
+    components: &mut [Component<S>],
+    s: &SetCall,
+    read: &Store,
+    external_values: &[f64],
+    set: &mut Store,
     b: &mut Buffers,
 ) -> Result<(), EngineError> {
-    let component = &mut components[g.component];
-    let sim = &mut component.simulator;
-    let vrs = &g.value_references;
-    let n = vrs.len();
-    match g.kind {
+    fn copy<T: Clone>(s: &SetCall, read: &[T], set: &mut [T], out: &mut [T]) {
+        for (x, &(r, k)) in out.iter_mut().zip(&s.sources) {
+            x.clone_from(&read[r]);
+            set[k].clone_from(x);
+        }
+    }
+    let n = s.value_references.len();
+    let values = &mut b.values;
+    match s.kind {
         Kind::Real => {
-            let r = sim.get_real(vrs, sized(&mut b.reals, n));
+            let out = sized(&mut values.reals, n);
+            let (externals, connected) = out.split_at_mut(s.externals.len());
+            for (x, &e) in externals.iter_mut().zip(&s.externals) {
+                *x = external_values[e];
+            }
+            copy(s, &read.reals, &mut set.reals, connected);
+        }
+        Kind::Integer => copy(
+            s,
+            &read.integers,
+            &mut set.integers,
+            sized(&mut values.integers, n),
+        ),
+        Kind::Boolean => copy(
+            s,
+            &read.booleans,
+            &mut set.booleans,
+            sized(&mut values.booleans, n),
+        ),
+        Kind::String => copy(
+            s,
+            &read.strings,
+            &mut set.strings,
+            sized(&mut values.strings, n),
+        ),
+    }
+    set_values(
+        &mut components[s.component],
+        s.kind,
+        &s.value_references,
+        values,
+    )
+}
+
+/// One set call of `kind`, the values the first of that type in `values`.
+fn set_values<S: Simulator>(
+    component: &mut Component<S>,
+    kind: Kind,
+    vrs: &[u32],
+    values: &Store,
+) -> Result<(), EngineError> {
+    let n = vrs.len();
+    let sim = &mut component.simulator;
+    let r = match kind {
+        Kind::Real => sim.set_real(vrs, &values.reals[..n]),
+        Kind::Integer => sim.set_integer(vrs, &values.integers[..n]),
+        Kind::Boolean => sim.set_boolean(vrs, &values.booleans[..n]),
+        Kind::String => sim.set_string(vrs, &values.strings[..n]),
+    };
+    call(component, r)
+}
+
+/// The set calls of a receiver's groups of connected inputs, the externals `externals` going
+/// first into its Real call; `register` says where a connection's source value is read from.
+fn set_calls(
+    groups: &[Group],
+    externals: &[usize],
+    external_vr: impl Fn(usize) -> u32,
+    register: impl Fn(usize) -> usize,
+) -> Vec<SetCall> {
+    groups
+        .iter()
+        .map(|g| {
+            let externals: Vec<usize> = if g.kind == Kind::Real {
+                externals.to_vec()
+            } else {
+                Vec::new()
+            };
+            SetCall {
+                component: g.component,
+                kind: g.kind,
+                value_references: externals
+                    .iter()
+                    .map(|&e| external_vr(e))
+                    .chain(g.value_references.iter().copied())
+                    .collect(),
+                externals,
+                sources: g.slots.iter().map(|&k| (register(k), k)).collect(),
+            }
+        })
+        .collect()
+}
+
+/// One get call of `kind` on `component`, its values written to `into` from `start` on (the
+/// array grown if need be), every Real checked finite.
+fn get_call<S: Simulator>(
+    components: &mut [Component<S>],
+    (component, kind): (usize, Kind),
+    vrs: &[u32],
+    into: &mut Store,
+    start: usize,
+) -> Result<(), EngineError> {
+    let component = &mut components[component];
+    let sim = &mut component.simulator;
+    let n = vrs.len();
+    let end = start + n;
+    match kind {
+        Kind::Real => {
+            let values = &mut sized(&mut into.reals, end)[start..];
+            let r = sim.get_real(vrs, values);
             call(component, r)?;
-            if let Some((&x, &vr)) = b.reals.iter().zip(vrs).find(|(x, _)| !x.is_finite()) {
+            if let Some((&x, &vr)) = values.iter().zip(vrs).find(|(x, _)| !x.is_finite()) {
                 return Err(EngineError::NonFinite {
                     component: component.name.clone(),
                     value_reference: vr,
@@ -1282,11 +1556,11 @@ fn get_call<S: Simulator>(
             }
         }
         Kind::Integer => {
-            let r = sim.get_integer(vrs, sized(&mut b.integers, n));
+            let r = sim.get_integer(vrs, &mut sized(&mut into.integers, end)[start..]);
             call(component, r)?;
         }
         Kind::Boolean => {
-            let r = sim.get_boolean(vrs, sized(&mut b.booleans, n));
+            let r = sim.get_boolean(vrs, &mut sized(&mut into.booleans, end)[start..]);
             call(component, r)?;
         }
         Kind::String => {
@@ -1301,10 +1575,27 @@ fn get_call<S: Simulator>(
                     )),
                 });
             }
-            b.strings = got;
+            for (cell, x) in sized(&mut into.strings, end)[start..].iter_mut().zip(got) {
+                *cell = x;
+            }
         }
     }
     Ok(())
+}
+
+/// [`get_call`] of a group into the start of the buffers.
+fn get_group<S: Simulator>(
+    components: &mut [Component<S>],
+    g: &Group,
+    b: &mut Buffers,
+) -> Result<(), EngineError> {
+    get_call(
+        components,
+        (g.component, g.kind),
+        &g.value_references,
+        &mut b.values,
+        0,
+    )
 }
 
 /// Puts the values of a get call where its group's slots say: a slot `to_row` maps is a row
@@ -1319,11 +1610,11 @@ fn scatter(
     let slots = &g.slots;
     match g.kind {
         Kind::Real => {
-            let values = b.reals.iter().copied();
+            let values = b.values.reals.iter().copied();
             scatter_values(slots, values, &mut read.reals, &to_row, row, Value::Real)
         }
         Kind::Integer => {
-            let values = b.integers.iter().copied();
+            let values = b.values.integers.iter().copied();
             scatter_values(
                 slots,
                 values,
@@ -1334,7 +1625,7 @@ fn scatter(
             )
         }
         Kind::Boolean => {
-            let values = b.booleans.iter().copied();
+            let values = b.values.booleans.iter().copied();
             scatter_values(
                 slots,
                 values,
@@ -1345,7 +1636,7 @@ fn scatter(
             )
         }
         Kind::String => {
-            let values = b.strings.drain(..);
+            let values = b.values.strings.iter_mut().map(std::mem::take);
             scatter_values(
                 slots,
                 values,

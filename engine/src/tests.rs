@@ -617,13 +617,15 @@ fn connections_and_recording_of_every_type() {
     );
     assert_eq!(csv.lines().nth(1), Some("0.0,-1.0,0,0,\"a:0\",0"), "{csv}");
     assert_eq!(csv.lines().nth(4), Some("0.3,1.0,3,1,\"a:3\",3"), "{csv}");
-    // one set call per type and receiver: an unchanged value is not set again
+    // one set call per type and receiver: initialisation sets the Integer input once (its
+    // second pass finds it unchanged), and the one-pass step sets every input at each of the
+    // four points
     let integer_sets = j
         .borrow()
         .iter()
         .filter(|e| e.starts_with("b set integer"))
         .count();
-    assert_eq!(integer_sets, 4);
+    assert_eq!(integer_sets, 1 + 4);
 }
 
 /// The coupled pair of the scheme tests: a.state = x integrates a.u = y_b; b.state = z
