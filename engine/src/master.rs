@@ -913,7 +913,11 @@ impl<'a, S: Simulator> Master<'a, S> {
     ) -> Result<Option<Termination>, EngineError> {
         let mut ended: Option<Termination> = None;
         for c in 0..self.components.len() {
-            if let Some(end) = self.step_one(c, t, h, observer)? {
+            let outcome = self.components[c].simulator.do_step(t, h);
+            if matches!(outcome, Ok(StepOutcome::Completed)) {
+                continue;
+            }
+            if let Some(end) = self.step_ended(c, t, h, outcome, observer)? {
                 if ended.as_ref().is_none_or(|e| end.time < e.time) {
                     ended = Some(end);
                 }
@@ -929,9 +933,25 @@ impl<'a, S: Simulator> Master<'a, S> {
         h: f64,
         observer: &mut dyn Observer,
     ) -> Result<Option<Termination>, EngineError> {
+        match self.components[c].simulator.do_step(t, h) {
+            Ok(StepOutcome::Completed) => Ok(None),
+            outcome => self.step_ended(c, t, h, outcome, observer),
+        }
+    }
+
+    /// A step that failed or ended the run (out of line: steps complete).
+    #[cold]
+    #[inline(never)]
+    fn step_ended(
+        &mut self,
+        c: usize,
+        t: f64,
+        h: f64,
+        outcome: Result<StepOutcome, CallError>,
+        observer: &mut dyn Observer,
+    ) -> Result<Option<Termination>, EngineError> {
         let component = &mut self.components[c];
-        let r = component.simulator.do_step(t, h);
-        match call(component, r)? {
+        match call(component, outcome)? {
             StepOutcome::Completed => Ok(None),
             StepOutcome::Terminated { time: reached } => {
                 if !(reached >= t && reached <= t + h) {
@@ -1268,13 +1288,15 @@ impl OnePass {
         let mut counts = [0usize; 4];
         let mut source_of = vec![usize::MAX; connections];
         let mut cells = Vec::new();
-        // `slot` maps a group's slot to a connection (Ok) or a probe (Err)
-        let mut get = |g: &Group, slot: &dyn Fn(usize) -> Result<usize, usize>| {
+        // a slot below the number of connections is a connection, above it a probe counted
+        // from there
+        let split = |s: usize| s.checked_sub(connections).map_or(Ok(s), Err);
+        let mut get = |g: &Group| {
             let count = &mut counts[kind_index(g.kind)];
             let start = *count;
             *count += g.slots.len();
             for (i, &s) in g.slots.iter().enumerate() {
-                match slot(s) {
+                match split(s) {
                     Ok(k) => source_of[k] = start + i,
                     Err(p) => cells.push((first_probe + p, g.kind, start + i)),
                 }
@@ -1283,7 +1305,7 @@ impl OnePass {
             let unrecorded = g
                 .slots
                 .iter()
-                .rposition(|&s| slot(s).is_ok())
+                .rposition(|&s| split(s).is_ok())
                 .map_or(0, |i| i + 1);
             GetCall {
                 component: g.component,
@@ -1296,27 +1318,38 @@ impl OnePass {
         let first = plan
             .direct_sources_and_probes
             .iter()
-            .map(|g| {
-                get(g, &|s| {
-                    if s < connections {
-                        Ok(s)
-                    } else {
-                        Err(s - connections)
-                    }
-                })
+            .map(&mut get)
+            .collect();
+        let mut late: Vec<Group> = plan
+            .late_probe_reads
+            .iter()
+            .map(|g| Group {
+                slots: g.slots.iter().map(|p| connections + p).collect(),
+                ..g.clone()
             })
             .collect();
+        // A late probe joins the first read of its component and type in a turn: the turns
+        // come after that component's own, so its inputs are final there, as after the sets.
         let feeding: Vec<Vec<GetCall>> = plan
             .turns
             .iter()
             .map(|&r| {
                 plan.feedthrough_sources_of[r]
                     .iter()
-                    .map(|g| get(g, &Ok))
+                    .map(|g| {
+                        let mut g = g.clone();
+                        let same = |l: &Group| l.component == g.component && l.kind == g.kind;
+                        if let Some(i) = late.iter().position(same) {
+                            let probes = late.remove(i);
+                            g.value_references.extend(probes.value_references);
+                            g.slots.extend(probes.slots);
+                        }
+                        get(&g)
+                    })
                     .collect()
             })
             .collect();
-        let late = plan.late_probe_reads.iter().map(|g| get(g, &Err)).collect();
+        let late = late.iter().map(&mut get).collect();
         let turns = plan
             .turns
             .iter()

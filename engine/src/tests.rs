@@ -844,3 +844,60 @@ fn an_output_interval_is_a_whole_number_of_steps() {
         Err("expected one of sampled, jacobi, gauss-seidel".to_string())
     );
 }
+
+#[test]
+fn a_one_pass_run_recording_every_third_point_keeps_the_dynamics_and_those_rows() {
+    // the pair of the one-pass test, with a probe read first (p.state), one of an output that
+    // feeds through (c's), a connected input (p.u) and the external: a step that records no
+    // row reads only the connections' sources, and must leave the run as it was
+    let run = |every: u64| {
+        let j = Journal::default();
+        let mut m = master(
+            vec![
+                Mock::new("p", |_, s| s, &j),
+                Mock::new("c", |u, _| -2.0 * u, &j),
+            ],
+            vec![
+                link((0, STATE), (1, U), false),
+                link((1, FEEDTHROUGH), (0, U), true),
+            ],
+        );
+        m.externals = vec![External {
+            to: (0, W),
+            signal: Box::new(|t| 1.0 + t),
+            name: "w".into(),
+        }];
+        m.probes = vec![
+            probe(0, STATE, "p.state"),
+            probe(1, FEEDTHROUGH, "c.y"),
+            probe(0, U, "p.u"),
+        ];
+        let mut s = setup(1.0, 0.1, Algorithm::Sampled);
+        s.output_every = every;
+        let results = m.run(&s).expect("runs");
+        let gets = j.borrow().iter().filter(|e| e.contains(" get ")).count();
+        (results, gets)
+    };
+    let (all, gets_all) = run(1);
+    let (thirds, gets_thirds) = run(3);
+    // by hand: s_(k+1) = s_k + h (-2 s_k + 1 + t_k), c.y = p.u = -2 s_k
+    let mut s = 0.0;
+    let mut states = vec![s];
+    for k in 0..10 {
+        s += 0.1 * (-2.0 * s + 1.0 + k as f64 * 0.1);
+        states.push(s);
+    }
+    let kept = [0, 3, 6, 9, 10];
+    for (i, &k) in kept.iter().enumerate() {
+        assert_eq!(thirds.rows[i], all.rows[k], "row {i} is the point t_{k}");
+    }
+    for (name, scale) in [("p.state", 1.0), ("c.y", -2.0), ("p.u", -2.0)] {
+        let column = all.column(name).expect("recorded");
+        for (k, (got, x)) in column.iter().zip(&states).enumerate() {
+            assert!((got - scale * x).abs() < 1e-15, "{name} at t_{k}: {got}");
+        }
+    }
+    assert_eq!(thirds.rows.len(), kept.len());
+    // the probe of c's output comes with the read of it that feeds p: recording adds no call
+    assert_eq!(gets_all, gets_thirds);
+}
