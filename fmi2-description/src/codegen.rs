@@ -390,6 +390,8 @@ fn store_impl(
         (ValueKind::Boolean, "bool", "get_boolean", "set_boolean"),
     ] {
         let vars = of_kind(kind);
+        // inlined into the calls' loops over the values (a jump table each)
+        wl(w, "    #[inline(always)]");
         wl(
             w,
             &format!("    fn {get}(&self, vr: u32) -> Option<{ty}> {{"),
@@ -408,6 +410,7 @@ fn store_impl(
         wl(w, "            _ => None,");
         wl(w, "        }");
         wl(w, "    }");
+        wl(w, "    #[inline(always)]");
         wl(
             w,
             &format!("    fn {set}(&mut self, vr: u32, value: {ty}) -> bool {{"),

@@ -38,6 +38,7 @@ pub struct Handle<M: Model> {
 struct Claim<'a>(&'a AtomicBool);
 
 impl Drop for Claim<'_> {
+    #[inline]
     fn drop(&mut self) {
         // Release: the next call's Acquire sees everything this call wrote to the slot
         self.0.store(false, Ordering::Release);

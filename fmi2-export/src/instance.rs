@@ -285,11 +285,17 @@ impl<M: Model> Instance<M> {
         Err(not_allowed(call, self.core.fsm))
     }
 
+    #[inline]
     fn deliver(&self, log: &mut ModelLog) -> Status {
         if log.is_empty() {
-            // most steps log nothing
+            // most steps log nothing: this test stays in the caller
             return Status::Ok;
         }
+        self.deliver_messages(log)
+    }
+
+    #[inline(never)]
+    fn deliver_messages(&self, log: &mut ModelLog) -> Status {
         let mut status = Status::Ok;
         for (severity, message) in log.drain() {
             match severity {

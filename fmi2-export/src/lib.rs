@@ -72,6 +72,7 @@ pub struct InputDerivatives {
 }
 
 impl InputDerivatives {
+    #[inline]
     pub fn get(&self, vr: u32) -> f64 {
         self.entries
             .iter()
