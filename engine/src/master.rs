@@ -875,6 +875,10 @@ impl<'a, S: Simulator> Master<'a, S> {
             };
             if let Some(termination) = ended {
                 *time = termination.time;
+                if one_pass {
+                    let Plan { program, set, .. } = &mut plan;
+                    program.values_set(set);
+                }
                 self.record(termination.time, &mut plan, observer)?;
                 self.terminate_all()?;
                 return Ok(Outcome {
@@ -1072,42 +1076,27 @@ impl<'a, S: Simulator> Master<'a, S> {
         let components = &mut self.components;
         let program = &mut plan.program;
         let registers = &mut program.registers;
-        let read = |components: &mut [Component<S>], g: &GetCall, n: usize, into: &mut Store| {
-            if n == 0 {
-                return Ok(());
-            }
-            let vrs = &g.value_references[..n];
-            get_call(components, (g.component, g.kind), vrs, into, g.start)
-        };
-        for g in &program.first {
-            let n = if record {
-                g.value_references.len()
-            } else {
-                g.unrecorded
-            };
-            read(components, g, n, registers)?;
-        }
-        for (gets, sets) in &program.turns {
-            for g in gets {
-                read(components, g, g.value_references.len(), registers)?;
-            }
-            for s in sets {
-                let values = &plan.external_values;
-                set_every(
-                    components,
-                    s,
-                    registers,
-                    values,
-                    &mut plan.set,
-                    &mut plan.buffers,
-                )?;
+        for call in &program.calls {
+            match call {
+                OnePassCall::Get(g) => {
+                    let n = if record {
+                        g.value_references.len()
+                    } else {
+                        g.unrecorded
+                    };
+                    if n > 0 {
+                        let vrs = &g.value_references[..n];
+                        get_call(components, (g.component, g.kind), vrs, registers, g.start)?;
+                    }
+                }
+                OnePassCall::Set(s) => {
+                    let values = &plan.external_values;
+                    set_every(components, s, registers, values, &mut plan.buffers)?;
+                }
             }
         }
         if !record {
             return Ok(());
-        }
-        for g in &program.late {
-            read(components, g, g.value_references.len(), registers)?;
         }
         for &(cell, kind, r) in &program.cells {
             let cell = &mut plan.row[cell];
@@ -1248,8 +1237,14 @@ struct GetCall {
     value_references: Vec<u32>,
     start: usize,
     /// How many of the values a step that records no row reads: the connections' sources,
-    /// which come before the probes.
+    /// which come before the probes (none for a call that reads only probes).
     unrecorded: usize,
+}
+
+/// One call of a one-pass step.
+enum OnePassCall {
+    Get(GetCall),
+    Set(SetCall),
 }
 
 /// A set call of a receiver's inputs of one type: in a one-pass step the externals that
@@ -1271,12 +1266,10 @@ struct SetCall {
 #[derive(Default)]
 struct OnePass {
     registers: Store,
-    /// The outputs that feed through nothing, with the probes read with them when recording.
-    first: Vec<GetCall>,
-    /// In [`Plan::turns`] order: the outputs feeding the receiver through, then its sets.
-    turns: Vec<(Vec<GetCall>, Vec<SetCall>)>,
-    /// The probes read after the inputs are set.
-    late: Vec<GetCall>,
+    /// In order: the outputs that feed through nothing (with the probes read with them when
+    /// recording); per receiver in [`Plan::turns`] order, the outputs feeding it through,
+    /// then its sets; the probes read after the inputs are set.
+    calls: Vec<OnePassCall>,
     /// (row cell, type, register) of every probe but those of externals' inputs.
     cells: Vec<(usize, Kind, usize)>,
 }
@@ -1315,7 +1308,7 @@ impl OnePass {
                 unrecorded,
             }
         };
-        let first = plan
+        let first: Vec<GetCall> = plan
             .direct_sources_and_probes
             .iter()
             .map(&mut get)
@@ -1349,21 +1342,19 @@ impl OnePass {
                     .collect()
             })
             .collect();
-        let late = late.iter().map(&mut get).collect();
-        let turns = plan
-            .turns
-            .iter()
-            .zip(feeding)
-            .map(|(&r, gets)| {
-                let sets = set_calls(
-                    &plan.inputs_of[r],
-                    &plan.externals_of[r],
-                    |e| master.externals[e].to.1,
-                    |k| source_of[k],
-                );
-                (gets, sets)
-            })
-            .collect();
+        let late: Vec<GetCall> = late.iter().map(&mut get).collect();
+        let mut calls: Vec<OnePassCall> = first.into_iter().map(OnePassCall::Get).collect();
+        for (&r, gets) in plan.turns.iter().zip(feeding) {
+            calls.extend(gets.into_iter().map(OnePassCall::Get));
+            let sets = set_calls(
+                &plan.inputs_of[r],
+                &plan.externals_of[r],
+                |e| master.externals[e].to.1,
+                |k| source_of[k],
+            );
+            calls.extend(sets.into_iter().map(OnePassCall::Set));
+        }
+        calls.extend(late.into_iter().map(OnePassCall::Get));
         for &(probe, connection) in &plan.probe_inputs {
             let kind = master.connections[connection].kind;
             cells.push((first_probe + probe, kind, source_of[connection]));
@@ -1376,10 +1367,25 @@ impl OnePass {
                 booleans: vec![false; booleans],
                 strings: vec![String::new(); strings],
             },
-            first,
-            turns,
-            late,
+            calls,
             cells,
+        }
+    }
+
+    /// Writes into `set` the value each connected input was last set to (a one-pass step
+    /// does not keep it), for a row made the general way after the step.
+    fn values_set(&self, set: &mut Store) {
+        let registers = &self.registers;
+        for call in &self.calls {
+            let OnePassCall::Set(s) = call else { continue };
+            for &(r, k) in &s.sources {
+                match s.kind {
+                    Kind::Real => set.reals[k] = registers.reals[r],
+                    Kind::Integer => set.integers[k] = registers.integers[r],
+                    Kind::Boolean => set.booleans[k] = registers.booleans[r],
+                    Kind::String => set.strings[k].clone_from(&registers.strings[r]),
+                }
+            }
         }
     }
 }
@@ -1460,19 +1466,17 @@ fn set_changed<S: Simulator>(
 }
 
 /// Makes `s` with every value: its externals' (as computed last), then each connected input's
-/// from `read`, which also goes into `set`.
+/// from `read`.
 fn set_every<S: Simulator>(
     components: &mut [Component<S>],
     s: &SetCall,
     read: &Store,
     external_values: &[f64],
-    set: &mut Store,
     b: &mut Buffers,
 ) -> Result<(), EngineError> {
-    fn copy<T: Clone>(s: &SetCall, read: &[T], set: &mut [T], out: &mut [T]) {
-        for (x, &(r, k)) in out.iter_mut().zip(&s.sources) {
+    fn copy<T: Clone>(s: &SetCall, read: &[T], out: &mut [T]) {
+        for (x, &(r, _)) in out.iter_mut().zip(&s.sources) {
             x.clone_from(&read[r]);
-            set[k].clone_from(x);
         }
     }
     let n = s.value_references.len();
@@ -1484,26 +1488,11 @@ fn set_every<S: Simulator>(
             for (x, &e) in externals.iter_mut().zip(&s.externals) {
                 *x = external_values[e];
             }
-            copy(s, &read.reals, &mut set.reals, connected);
+            copy(s, &read.reals, connected);
         }
-        Kind::Integer => copy(
-            s,
-            &read.integers,
-            &mut set.integers,
-            sized(&mut values.integers, n),
-        ),
-        Kind::Boolean => copy(
-            s,
-            &read.booleans,
-            &mut set.booleans,
-            sized(&mut values.booleans, n),
-        ),
-        Kind::String => copy(
-            s,
-            &read.strings,
-            &mut set.strings,
-            sized(&mut values.strings, n),
-        ),
+        Kind::Integer => copy(s, &read.integers, sized(&mut values.integers, n)),
+        Kind::Boolean => copy(s, &read.booleans, sized(&mut values.booleans, n)),
+        Kind::String => copy(s, &read.strings, sized(&mut values.strings, n)),
     }
     set_values(
         &mut components[s.component],

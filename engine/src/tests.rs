@@ -774,13 +774,14 @@ fn a_requested_end_records_the_point_reached_and_terminates() {
         let j = Journal::default();
         let mut a = Mock::new("a", |_, s| s, &j);
         a.end_at = Some(0.25);
-        let mut m = master(vec![a, Mock::new("b", |_, s| s, &j)], Vec::new());
+        let b = Mock::new("b", |_, s| s, &j);
+        let mut m = master(vec![a, b], vec![link((0, STATE), (1, U), false)]);
         m.externals = vec![External {
             to: (0, U),
             signal: Box::new(|_| 2.0),
             name: "two".into(),
         }];
-        m.probes = vec![probe(0, STATE, "a.x")];
+        m.probes = vec![probe(0, STATE, "a.x"), probe(1, U, "b.u")];
         let r = m
             .run(&setup(1.0, 0.1, algorithm))
             .expect("an end is not a failure");
@@ -791,6 +792,9 @@ fn a_requested_end_records_the_point_reached_and_terminates() {
         );
         let x = r.column("a.x").expect("recorded");
         assert!((x[3] - 0.5).abs() < 1e-15, "{algorithm}: {x:?}");
+        // b's input at the end is the value set before the last step: a.x at 0.2
+        let u = r.column("b.u").expect("recorded");
+        assert!((u[3] - 0.4).abs() < 1e-15, "{algorithm}: {u:?}");
         let end = r.termination.expect("the end is reported");
         assert_eq!(
             (end.component.as_str(), end.time, end.reason.as_deref()),
