@@ -1114,7 +1114,16 @@ impl<'a, S: Simulator> Master<'a, S> {
     }
 
     /// Moves what the simulators logged to the observer (their buffers stay small).
+    #[inline]
     fn collect_log(&mut self, t: f64, observer: &mut dyn Observer) {
+        // one load per simulator at almost every point, where nothing was logged
+        if self.components.iter().any(|c| c.simulator.has_log()) {
+            self.deliver_log(t, observer);
+        }
+    }
+
+    #[inline(never)]
+    fn deliver_log(&mut self, t: f64, observer: &mut dyn Observer) {
         for c in &mut self.components {
             if !c.simulator.has_log() {
                 continue;
@@ -1503,7 +1512,25 @@ fn set_every<S: Simulator>(
 }
 
 /// One set call of `kind`, the values the first of that type in `values`.
+#[inline]
 fn set_values<S: Simulator>(
+    component: &mut Component<S>,
+    kind: Kind,
+    vrs: &[u32],
+    values: &Store,
+) -> Result<(), EngineError> {
+    let n = vrs.len();
+    let sim = &mut component.simulator;
+    let r = match kind {
+        Kind::Real => sim.set_real(vrs, &values.reals[..n]),
+        _ => return set_other(component, kind, vrs, values),
+    };
+    call(component, r)
+}
+
+/// [`set_values`] of the types other than Real, out of line.
+#[inline(never)]
+fn set_other<S: Simulator>(
     component: &mut Component<S>,
     kind: Kind,
     vrs: &[u32],
@@ -1553,6 +1580,7 @@ fn set_calls(
 
 /// One get call of `kind` on `component`, its values written to `into` from `start` on (the
 /// array grown if need be), every Real checked finite.
+#[inline]
 fn get_call<S: Simulator>(
     components: &mut [Component<S>],
     (component, kind): (usize, Kind),
@@ -1561,21 +1589,48 @@ fn get_call<S: Simulator>(
     start: usize,
 ) -> Result<(), EngineError> {
     let component = &mut components[component];
+    if kind != Kind::Real {
+        return get_other(component, kind, vrs, into, start);
+    }
+    let values = &mut sized(&mut into.reals, start + vrs.len())[start..];
+    let r = component.simulator.get_real(vrs, values);
+    call(component, r)?;
+    if values.iter().any(|x| !x.is_finite()) {
+        return Err(non_finite(component, vrs, values));
+    }
+    Ok(())
+}
+
+#[cold]
+fn non_finite<S>(component: &Component<S>, vrs: &[u32], values: &[f64]) -> EngineError {
+    let (value, value_reference) = values
+        .iter()
+        .zip(vrs)
+        .find(|(x, _)| !x.is_finite())
+        .map_or((f64::NAN, 0), |(&x, &vr)| (x, vr));
+    EngineError::NonFinite {
+        component: component.name.clone(),
+        value_reference,
+        value,
+    }
+}
+
+/// [`get_call`] of the types other than Real, out of line.
+#[inline(never)]
+fn get_other<S: Simulator>(
+    component: &mut Component<S>,
+    kind: Kind,
+    vrs: &[u32],
+    into: &mut Store,
+    start: usize,
+) -> Result<(), EngineError> {
     let sim = &mut component.simulator;
     let n = vrs.len();
     let end = start + n;
     match kind {
         Kind::Real => {
-            let values = &mut sized(&mut into.reals, end)[start..];
-            let r = sim.get_real(vrs, values);
+            let r = sim.get_real(vrs, &mut sized(&mut into.reals, end)[start..]);
             call(component, r)?;
-            if let Some((&x, &vr)) = values.iter().zip(vrs).find(|(x, _)| !x.is_finite()) {
-                return Err(EngineError::NonFinite {
-                    component: component.name.clone(),
-                    value_reference: vr,
-                    value: x,
-                });
-            }
         }
         Kind::Integer => {
             let r = sim.get_integer(vrs, &mut sized(&mut into.integers, end)[start..]);

@@ -5,6 +5,23 @@ use cosim::{CallError, LogLine, Simulator, StepOutcome};
 
 /// What the engine reports is prefixed with the component's name, which is the instance's
 /// name in every run the application assembles: the instance's own prefix is left out.
+/// A step the FMU did not complete: its own end of the run, or a failure (out of line, where
+/// steps complete).
+#[cold]
+#[inline(never)]
+fn step_refused(slave: &mut Slave, e: ImportError) -> Result<StepOutcome, CallError> {
+    match e {
+        ImportError::Call {
+            status: Status::Discard,
+            ..
+        } if slave.terminated().unwrap_or(false) => {
+            let reached = slave.last_successful_time().map_err(detail)?;
+            Ok(StepOutcome::Terminated { time: reached })
+        }
+        e => Err(detail(e)),
+    }
+}
+
 fn detail(e: ImportError) -> CallError {
     match e {
         ImportError::Call {
@@ -99,14 +116,7 @@ impl Simulator for Slave {
     fn do_step(&mut self, time: f64, step: f64) -> Result<StepOutcome, CallError> {
         match Slave::do_step(self, time, step) {
             Ok(_) => Ok(StepOutcome::Completed),
-            Err(ImportError::Call {
-                status: Status::Discard,
-                ..
-            }) if self.terminated().unwrap_or(false) => {
-                let reached = self.last_successful_time().map_err(detail)?;
-                Ok(StepOutcome::Terminated { time: reached })
-            }
-            Err(e) => Err(detail(e)),
+            Err(e) => step_refused(self, e),
         }
     }
 
