@@ -1,5 +1,7 @@
-//! paper-bump closed loop (10 s, 1 ms, the default comfort controller), two ways in one process:
+//! paper-bump closed loop (10 s, 1 ms, the default comfort controller), three ways in one process:
 //! - direct: the two models called in-process through their `Model` trait, no FMI boundary;
+//! - the calls by hand: the six FMI calls of a step made on the packaged FMUs with no engine in
+//!   between (what any master making them spends);
 //! - master: the Rust master on the packaged FMUs (dlopen, C ABI, logging shim).
 //!
 //! `scripts/bench` runs this and the fmpy loop side by side and prints the ratios.

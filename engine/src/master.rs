@@ -798,19 +798,27 @@ impl<'a, S: Simulator> Master<'a, S> {
             }
         };
         let mut k: u64 = 0;
+        let mut t = point(0);
+        // points until the next row (a countdown: no division a step)
+        let mut until_row: u64 = 0;
+        let one_pass = plan.one_pass && setup.algorithm == Algorithm::Sampled;
         loop {
-            let t = point(k);
             *time = t;
             observer.advanced(t);
             let last = t >= stop;
-            let record = last || k.is_multiple_of(setup.output_every);
-            let one_pass = plan.one_pass && setup.algorithm == Algorithm::Sampled;
+            let record = last || until_row == 0;
+            until_row = if until_row == 0 {
+                setup.output_every - 1
+            } else {
+                until_row - 1
+            };
             if one_pass {
                 self.compute_externals(t, &mut plan);
             } else {
                 self.set_externals(t, &mut plan)?;
             }
-            let h = point(k + 1) - t;
+            let next = point(k + 1);
+            let h = next - t;
             let algorithm = if last && setup.algorithm == Algorithm::GaussSeidel {
                 // no step follows: the inputs at stop are the outputs' fixed point
                 Algorithm::Sampled
@@ -891,6 +899,7 @@ impl<'a, S: Simulator> Master<'a, S> {
             }
             self.collect_log(t + h, observer);
             k += 1;
+            t = next;
         }
         self.terminate_all()?;
         Ok(Outcome {
