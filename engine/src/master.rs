@@ -1440,39 +1440,25 @@ fn set_changed<S: Simulator>(
     let vrs = sized(&mut b.value_references, most);
     let values = &mut b.values;
     let n = match s.kind {
-        Kind::Real => {
-            let out = sized(&mut values.reals, most);
-            changed_values(gathered(s, &read.reals), &mut set.reals, primed, vrs, out)
-        }
+        Kind::Real => changed_of(
+            s,
+            &read.reals,
+            &mut set.reals,
+            primed,
+            vrs,
+            &mut values.reals,
+        ),
         Kind::Integer => {
-            let out = sized(&mut values.integers, most);
-            changed_values(
-                gathered(s, &read.integers),
-                &mut set.integers,
-                primed,
-                vrs,
-                out,
-            )
+            let out = &mut values.integers;
+            changed_of(s, &read.integers, &mut set.integers, primed, vrs, out)
         }
         Kind::Boolean => {
-            let out = sized(&mut values.booleans, most);
-            changed_values(
-                gathered(s, &read.booleans),
-                &mut set.booleans,
-                primed,
-                vrs,
-                out,
-            )
+            let out = &mut values.booleans;
+            changed_of(s, &read.booleans, &mut set.booleans, primed, vrs, out)
         }
         Kind::String => {
-            let out = sized(&mut values.strings, most);
-            changed_values(
-                gathered(s, &read.strings),
-                &mut set.strings,
-                primed,
-                vrs,
-                out,
-            )
+            let out = &mut values.strings;
+            changed_of(s, &read.strings, &mut set.strings, primed, vrs, out)
         }
     };
     if n == 0 {
@@ -1481,6 +1467,19 @@ fn set_changed<S: Simulator>(
     let vrs = &b.value_references[..n];
     set_values(&mut components[s.component], s.kind, vrs, values)?;
     Ok(true)
+}
+
+/// [`changed_values`] of one type, `out` grown to the call's size.
+fn changed_of<T: Clone + PartialEq + Default>(
+    s: &SetCall,
+    read: &[T],
+    set: &mut [T],
+    primed: &mut [bool],
+    vrs: &mut [u32],
+    out: &mut Vec<T>,
+) -> usize {
+    let out = sized(out, s.value_references.len());
+    changed_values(gathered(s, read), set, primed, vrs, out)
 }
 
 /// Makes `s` with every value: its externals' (as computed last), then each connected input's
@@ -1528,32 +1527,31 @@ fn set_values<S: Simulator>(
     vrs: &[u32],
     values: &Store,
 ) -> Result<(), EngineError> {
-    let n = vrs.len();
-    let sim = &mut component.simulator;
-    let r = match kind {
-        Kind::Real => sim.set_real(vrs, &values.reals[..n]),
-        _ => return set_other(component, kind, vrs, values),
-    };
+    if kind != Kind::Real {
+        let r = set_other(&mut component.simulator, kind, vrs, values);
+        return call(component, r);
+    }
+    let r = component
+        .simulator
+        .set_real(vrs, &values.reals[..vrs.len()]);
     call(component, r)
 }
 
 /// [`set_values`] of the types other than Real, out of line.
 #[inline(never)]
 fn set_other<S: Simulator>(
-    component: &mut Component<S>,
+    sim: &mut S,
     kind: Kind,
     vrs: &[u32],
     values: &Store,
-) -> Result<(), EngineError> {
+) -> Result<(), CallError> {
     let n = vrs.len();
-    let sim = &mut component.simulator;
-    let r = match kind {
+    match kind {
         Kind::Real => sim.set_real(vrs, &values.reals[..n]),
         Kind::Integer => sim.set_integer(vrs, &values.integers[..n]),
         Kind::Boolean => sim.set_boolean(vrs, &values.booleans[..n]),
         Kind::String => sim.set_string(vrs, &values.strings[..n]),
-    };
-    call(component, r)
+    }
 }
 
 /// The set calls of a receiver's groups of connected inputs, the externals `externals` going

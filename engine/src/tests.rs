@@ -271,15 +271,13 @@ fn a_feedthrough_source_gets_its_inputs_before_it_is_read() {
     assert!(position(&j, "y set [1.5]") < position(&j, "x set [3.0]"));
 }
 
-#[test]
-fn without_a_feedthrough_loop_the_sampled_scheme_takes_one_pass_and_one_set_per_receiver() {
-    // p: state' = u + w, w = 1 + t external; c.u <- p.state (no feedthrough); p.u <- c.101 =
-    // -2 c.u (feedthrough). By hand: s_(k+1) = s_k + h (-2 s_k + 1 + t_k).
-    let j = Journal::default();
+/// p: state' = u + w, w = 1 + t external; c.u <- p.state (no feedthrough); p.u <- c.101 =
+/// -2 c.u (feedthrough).
+fn one_pass_pair<'a>(j: &Journal) -> Master<'a, Mock> {
     let mut m = master(
         vec![
-            Mock::new("p", |_, s| s, &j),
-            Mock::new("c", |u, _| -2.0 * u, &j),
+            Mock::new("p", |_, s| s, j),
+            Mock::new("c", |u, _| -2.0 * u, j),
         ],
         vec![
             link((0, STATE), (1, U), false),
@@ -291,6 +289,14 @@ fn without_a_feedthrough_loop_the_sampled_scheme_takes_one_pass_and_one_set_per_
         signal: Box::new(|t| 1.0 + t),
         name: "w".into(),
     }];
+    m
+}
+
+#[test]
+fn without_a_feedthrough_loop_the_sampled_scheme_takes_one_pass_and_one_set_per_receiver() {
+    // by hand: s_(k+1) = s_k + h (-2 s_k + 1 + t_k)
+    let j = Journal::default();
+    let mut m = one_pass_pair(&j);
     m.probes = vec![probe(0, STATE, "p.state"), probe(0, U, "p.u")];
     let h = 0.1;
     let results = m.run(&setup(1.0, h, Algorithm::Sampled)).expect("runs");
@@ -856,21 +862,7 @@ fn a_one_pass_run_recording_every_third_point_keeps_the_dynamics_and_those_rows(
     // row reads only the connections' sources, and must leave the run as it was
     let run = |every: u64| {
         let j = Journal::default();
-        let mut m = master(
-            vec![
-                Mock::new("p", |_, s| s, &j),
-                Mock::new("c", |u, _| -2.0 * u, &j),
-            ],
-            vec![
-                link((0, STATE), (1, U), false),
-                link((1, FEEDTHROUGH), (0, U), true),
-            ],
-        );
-        m.externals = vec![External {
-            to: (0, W),
-            signal: Box::new(|t| 1.0 + t),
-            name: "w".into(),
-        }];
+        let mut m = one_pass_pair(&j);
         m.probes = vec![
             probe(0, STATE, "p.state"),
             probe(1, FEEDTHROUGH, "c.y"),
