@@ -185,7 +185,8 @@ fn master(scenario: &Scenario, every_column: bool) -> (f64, f64, f64) {
 
 /// The six FMI calls of a communication step made by hand on the same instances as the
 /// master's, with no engine in between: what any master that makes these calls must spend.
-/// (loop [s], RMS body acceleration)
+/// Written for this pair only: every connection between plant and controller Real, the road
+/// the one external. (loop [s], RMS body acceleration)
 fn raw_calls(scenario: &Scenario) -> (f64, f64) {
     let (master, setup) =
         active_suspension::system::assemble(scenario, true).expect("the master assembles");

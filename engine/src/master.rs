@@ -469,7 +469,7 @@ struct Plan {
     externals_of: Vec<Vec<usize>>,
     /// Per receiver: the set calls of its connected inputs (values from [`Plan::read`]).
     input_sets: Vec<Vec<SetCall>>,
-    /// The one-pass step compiled (used when [`Plan::one_pass`]).
+    /// The one-pass step compiled (empty unless [`Plan::one_pass`] under the sampled scheme).
     program: OnePass,
     /// Receivers with connected inputs, in [`Master::schedule`] order.
     schedule: Vec<usize>,
@@ -487,9 +487,11 @@ struct Plan {
     /// type (a slot below the number of connections is a connection, above it a probe
     /// counted from there) ...
     direct_sources_and_probes: Vec<Group>,
-    /// ... and the other probes, read after the inputs are set, slots as in `probe_reads`.
-    /// (A component whose outputs nobody reads before its inputs are set is read once,
-    /// after: an FMU that refreshes its outputs lazily computes them once per step.)
+    /// ... and the other probes, read after their component's inputs are set, slots as in
+    /// `probe_reads` (a one-pass step reads them with a later turn's read of that component
+    /// and type when there is one). (A component whose outputs nobody reads before its
+    /// inputs are set is read once, after: an FMU that refreshes its outputs lazily computes
+    /// them once per step.)
     late_probe_reads: Vec<Group>,
     /// Probes of connected inputs, recorded as the value set: (probe, connection).
     probe_inputs: Vec<(usize, usize)>,
@@ -713,7 +715,9 @@ impl<'a, S: Simulator> Master<'a, S> {
             row: vec![Value::Real(0.0); width],
             buffers: Buffers::default(),
         };
-        plan.program = OnePass::compile(self, &plan);
+        if plan.one_pass && setup.algorithm == Algorithm::Sampled {
+            plan.program = OnePass::compile(self, &plan);
+        }
         Ok(plan)
     }
 
@@ -1070,7 +1074,9 @@ impl<'a, S: Simulator> Master<'a, S> {
     /// type. A second pass would change nothing.
     ///
     /// With `record` the row is filled in: the probes that do not feed through, of components
-    /// read first, come with those first calls, the others are read after the inputs are set.
+    /// read first, come with those first calls, the others after their component's inputs
+    /// are set: with a later turn's read of that component and type, or in a call of their
+    /// own after the sets.
     /// (A component whose outputs nobody reads before its inputs are set is read once, after:
     /// an FMU that refreshes its outputs lazily computes them once per step.)
     fn update_in_one_pass(
@@ -1280,7 +1286,9 @@ struct SetCall {
 /// The sampled step when the feedthrough connections form no loop (see
 /// [`Master::update_in_one_pass`]), compiled once per run from the plan's groups: each get
 /// call reads straight into registers of its own, each set call gathers from them, and each
-/// recorded cell knows its register. The calls and their order are the plan's.
+/// recorded cell knows its register. The calls are the plan's, in its order, except that a
+/// probe the plan reads after the sets joins a read of its component and type in a later
+/// turn when there is one.
 #[derive(Default)]
 struct OnePass {
     registers: Store,
@@ -1288,7 +1296,7 @@ struct OnePass {
     /// recording); per receiver in [`Plan::turns`] order, the outputs feeding it through,
     /// then its sets; the probes read after the inputs are set.
     calls: Vec<OnePassCall>,
-    /// (row cell, type, register) of every probe but those of externals' inputs.
+    /// (row cell, type, register) of every probe.
     cells: Vec<(usize, Kind, usize)>,
 }
 
@@ -1373,6 +1381,8 @@ impl OnePass {
             calls.extend(sets.into_iter().map(OnePassCall::Set));
         }
         calls.extend(late.into_iter().map(OnePassCall::Get));
+        // every connection's receiver takes a turn, so each source is read by some call
+        debug_assert!(source_of.iter().all(|&r| r != usize::MAX));
         for &(probe, connection) in &plan.probe_inputs {
             let kind = master.connections[connection].kind;
             cells.push((first_probe + probe, kind, source_of[connection]));
@@ -1599,7 +1609,20 @@ fn get_call<S: Simulator>(
     if kind != Kind::Real {
         return get_other(component, kind, vrs, into, start);
     }
-    let values = &mut sized(&mut into.reals, start + vrs.len())[start..];
+    get_reals(
+        component,
+        vrs,
+        &mut sized(&mut into.reals, start + vrs.len())[start..],
+    )
+}
+
+/// A Real get into `values`, every value checked finite.
+#[inline]
+fn get_reals<S: Simulator>(
+    component: &mut Component<S>,
+    vrs: &[u32],
+    values: &mut [f64],
+) -> Result<(), EngineError> {
     let r = component.simulator.get_real(vrs, values);
     call(component, r)?;
     if values.iter().any(|x| !x.is_finite()) {
@@ -1635,10 +1658,7 @@ fn get_other<S: Simulator>(
     let n = vrs.len();
     let end = start + n;
     match kind {
-        Kind::Real => {
-            let r = sim.get_real(vrs, &mut sized(&mut into.reals, end)[start..]);
-            call(component, r)?;
-        }
+        Kind::Real => get_reals(component, vrs, &mut sized(&mut into.reals, end)[start..])?,
         Kind::Integer => {
             let r = sim.get_integer(vrs, &mut sized(&mut into.integers, end)[start..]);
             call(component, r)?;

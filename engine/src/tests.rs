@@ -576,13 +576,11 @@ fn non_finite_outputs_and_bad_setups_are_refused() {
     assert!(matches!(*failure.error, EngineError::InvalidSetup { .. }));
 }
 
-#[test]
-fn connections_and_recording_of_every_type() {
-    // a's Integer step count, Boolean "u > 0" (feeds through) and String label feed b's
-    // inputs of the same types; both are recorded of their own type.
-    let j = Journal::default();
+/// a's Integer step count, Boolean "u > 0" (feeds through) and String label feed b's inputs of
+/// the same types, which are recorded; a's u is -1 up to 0.15, then 1.
+fn every_type_pair<'a>(a: Mock, b: Mock) -> Master<'a, Mock> {
     let mut m = master(
-        vec![Mock::new("a", |u, _| u, &j), Mock::new("b", |u, _| u, &j)],
+        vec![a, b],
         vec![
             typed_link((0, STEPS), (1, COUNT_IN), false, Kind::Integer),
             typed_link((0, POSITIVE), (1, FLAG_IN), true, Kind::Boolean),
@@ -598,8 +596,18 @@ fn connections_and_recording_of_every_type() {
         typed_probe(1, COUNT_IN, Kind::Integer, "b.count"),
         typed_probe(1, FLAG_IN, Kind::Boolean, "b.flag"),
         typed_probe(1, TEXT_IN, Kind::String, "b.text"),
-        typed_probe(0, STEPS, Kind::Integer, "a.steps"),
     ];
+    m
+}
+
+#[test]
+fn connections_and_recording_of_every_type() {
+    // a's Integer step count, Boolean "u > 0" (feeds through) and String label feed b's
+    // inputs of the same types; both are recorded of their own type.
+    let j = Journal::default();
+    let mut m = every_type_pair(Mock::new("a", |u, _| u, &j), Mock::new("b", |u, _| u, &j));
+    m.probes
+        .push(typed_probe(0, STEPS, Kind::Integer, "a.steps"));
     let results = m.run(&setup(0.3, 0.1, Algorithm::Sampled)).expect("runs");
     assert_eq!(
         results.values("b.count"),
@@ -896,4 +904,79 @@ fn a_one_pass_run_recording_every_third_point_keeps_the_dynamics_and_those_rows(
     assert_eq!(thirds.rows.len(), kept.len());
     // the probe of c's output comes with the read of it that feeds p: recording adds no call
     assert_eq!(gets_all, gets_thirds);
+}
+
+#[test]
+fn a_one_pass_run_that_ends_early_records_the_inputs_of_every_type_it_last_set() {
+    // a ends the run at 0.25; b's inputs of each type are fed by a, b.u by a's state (u = -1
+    // up to 0.15, then 1, so a.x = -0.2 at 0.2): the row at the end holds what was set at 0.2
+    let j = Journal::default();
+    let mut a = Mock::new("a", |u, _| u, &j);
+    a.end_at = Some(0.25);
+    let mut m = every_type_pair(a, Mock::new("b", |u, _| u, &j));
+    m.connections.push(link((0, STATE), (1, U), false));
+    m.probes.push(probe(1, U, "b.u"));
+    let r = m
+        .run(&setup(1.0, 0.1, Algorithm::Sampled))
+        .expect("an end is not a failure");
+    assert_eq!(r.column("time"), Some(vec![0.0, 0.1, 0.2, 0.25]));
+    let last = |name: &str| r.values(name).and_then(|v| v.last().cloned());
+    assert_eq!(last("b.count"), Some(Value::Integer(2)));
+    assert_eq!(last("b.flag"), Some(Value::Boolean(true)));
+    assert_eq!(last("b.text"), Some(Value::String("a:2".into())));
+    assert_eq!(last("b.u"), Some(Value::Real(-0.2)));
+}
+
+#[test]
+fn two_externals_go_in_one_call_with_no_connected_real_input_and_unrecorded_points_skip_probes() {
+    // b: state' = u + w with u = 1 and w = 2 t, both external, and an Integer input from a;
+    // a's state (Real, feeds through nothing) is recorded, in a call of its own type beside
+    // a's Integer source: a point that records no row makes no Real call on a
+    let j = Journal::default();
+    let mut m = master(
+        vec![Mock::new("a", |u, _| u, &j), Mock::new("b", |u, _| u, &j)],
+        vec![typed_link((0, STEPS), (1, COUNT_IN), false, Kind::Integer)],
+    );
+    m.externals = vec![
+        External {
+            to: (1, U),
+            signal: Box::new(|_| 1.0),
+            name: "u".into(),
+        },
+        External {
+            to: (1, W),
+            signal: Box::new(|t| 2.0 * t),
+            name: "w".into(),
+        },
+    ];
+    m.probes = vec![probe(1, STATE, "b.x"), probe(0, STATE, "a.x")];
+    let mut s = setup(1.0, 0.1, Algorithm::Sampled);
+    s.output_every = 3;
+    let r = m.run(&s).expect("runs");
+    // by hand: x_(k+1) = x_k + h (1 + 2 t_k); rows at t_0, t_3, t_6, t_9, t_10
+    let mut x = vec![0.0];
+    for k in 0..10 {
+        let t = k as f64 * 0.1;
+        x.push(x[k] + 0.1 * (1.0 + 2.0 * t));
+    }
+    let got = r.column("b.x").expect("recorded");
+    for (&g, k) in got.iter().zip([0, 3, 6, 9, 10]) {
+        assert!(
+            (g - x[k]).abs() < 1e-14,
+            "b.x at t_{k}: {g} against {}",
+            x[k]
+        );
+    }
+    let journal = j.borrow();
+    let stepping = journal.iter().skip_while(|e| *e != "b exit");
+    let a_real_gets = stepping.clone().filter(|e| *e == "a get [100]").count();
+    let b_sets: Vec<&String> = stepping.filter(|e| e.starts_with("b set [")).collect();
+    // a.x read at the five recorded points only
+    assert_eq!(a_real_gets, 5, "{journal:?}");
+    // u and w together in one call at each of the 11 points
+    assert_eq!(b_sets.len(), 11, "{b_sets:?}");
+    assert!(
+        b_sets.iter().all(|e| e.matches(',').count() == 1),
+        "{b_sets:?}"
+    );
 }

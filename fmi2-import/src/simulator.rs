@@ -3,8 +3,6 @@
 use super::{ImportError, Slave, Status};
 use cosim::{CallError, LogLine, Simulator, StepOutcome};
 
-/// What the engine reports is prefixed with the component's name, which is the instance's
-/// name in every run the application assembles: the instance's own prefix is left out.
 /// A step the FMU did not complete: its own end of the run, or a failure (out of line, where
 /// steps complete).
 #[cold]
@@ -22,6 +20,8 @@ fn step_refused(slave: &mut Slave, e: ImportError) -> Result<StepOutcome, CallEr
     }
 }
 
+/// What the engine reports is prefixed with the component's name, which is the instance's
+/// name in every run the application assembles: the instance's own prefix is left out.
 fn detail(e: ImportError) -> CallError {
     match e {
         ImportError::Call {
