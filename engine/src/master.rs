@@ -469,14 +469,14 @@ struct Plan {
     externals_of: Vec<Vec<usize>>,
     /// Per receiver: the set calls of its connected inputs (values from [`Plan::read`]).
     input_sets: Vec<Vec<SetCall>>,
-    /// The one-pass step compiled (empty unless [`Plan::one_pass`] under the sampled scheme).
+    /// The one-pass step compiled (empty unless [`Plan::one_pass`]).
     program: OnePass,
     /// Receivers with connected inputs, in [`Master::schedule`] order.
     schedule: Vec<usize>,
     /// Receivers with connected or external inputs, in [`Master::schedule`] order.
     turns: Vec<usize>,
-    /// The feedthrough connections form no loop: the sampled scheme's inputs reach their
-    /// fixed point in one pass over [`Plan::turns`] (see [`Master::update_in_one_pass`]).
+    /// The run is sampled and its feedthrough connections form no loop: the inputs reach
+    /// their fixed point in one pass over [`Plan::turns`] (see [`Master::update_in_one_pass`]).
     one_pass: bool,
     /// The Gauss-Seidel stepping order.
     order: Vec<usize>,
@@ -639,10 +639,11 @@ impl<'a, S: Simulator> Master<'a, S> {
         for (i, &c) in ordered.iter().enumerate() {
             position[c] = i;
         }
-        let one_pass = self
-            .connections
-            .iter()
-            .all(|c| !c.feedthrough || position[c.from.0] < position[c.to.0]);
+        let one_pass = setup.algorithm == Algorithm::Sampled
+            && self
+                .connections
+                .iter()
+                .all(|c| !c.feedthrough || position[c.from.0] < position[c.to.0]);
         let connection_into = |p: &Probe| {
             self.connections
                 .iter()
@@ -690,7 +691,7 @@ impl<'a, S: Simulator> Master<'a, S> {
         let width = 1 + self.externals.len() + self.probes.len();
         let input_sets = inputs_of
             .iter()
-            .map(|groups| set_calls(groups, &[], |_| 0, |k| k))
+            .map(|groups| set_calls(groups, &[], |k| k))
             .collect();
         let mut plan = Plan {
             sources_of,
@@ -715,7 +716,7 @@ impl<'a, S: Simulator> Master<'a, S> {
             row: vec![Value::Real(0.0); width],
             buffers: Buffers::default(),
         };
-        if plan.one_pass && setup.algorithm == Algorithm::Sampled {
+        if plan.one_pass {
             plan.program = OnePass::compile(self, &plan);
         }
         Ok(plan)
@@ -805,7 +806,7 @@ impl<'a, S: Simulator> Master<'a, S> {
         let mut t = point(0);
         // points until the next row (a countdown: no division a step)
         let mut until_row: u64 = 0;
-        let one_pass = plan.one_pass && setup.algorithm == Algorithm::Sampled;
+        let one_pass = plan.one_pass;
         loop {
             *time = t;
             observer.advanced(t);
@@ -1114,16 +1115,7 @@ impl<'a, S: Simulator> Master<'a, S> {
             return Ok(());
         }
         for &(cell, kind, r) in &program.cells {
-            let cell = &mut plan.row[cell];
-            match kind {
-                Kind::Real => set_real_cell(cell, registers.reals[r]),
-                Kind::Integer => *cell = Value::Integer(registers.integers[r]),
-                Kind::Boolean => *cell = Value::Boolean(registers.booleans[r]),
-                Kind::String => match cell {
-                    Value::String(text) => text.clone_from(&registers.strings[r]),
-                    other => *other = Value::String(registers.strings[r].clone()),
-                },
-            }
+            write_cell(&mut plan.row[cell], registers, kind, r);
         }
         Ok(())
     }
@@ -1193,12 +1185,7 @@ impl<'a, S: Simulator> Master<'a, S> {
         for &(probe, connection) in &plan.probe_inputs {
             if plan.primed[connection] {
                 let kind = self.connections[connection].kind;
-                match (&mut plan.row[first + probe], kind) {
-                    (Value::String(cell), Kind::String) => {
-                        cell.clone_from(&plan.set.strings[connection])
-                    }
-                    (cell, kind) => *cell = plan.set.value(kind, connection),
-                }
+                write_cell(&mut plan.row[first + probe], &plan.set, kind, connection);
             }
         }
         observer.row(&plan.row)?;
@@ -1311,7 +1298,7 @@ impl OnePass {
         // from there
         let split = |s: usize| s.checked_sub(connections).map_or(Ok(s), Err);
         let mut get = |g: &Group| {
-            let count = &mut counts[kind_index(g.kind)];
+            let count = &mut counts[g.kind as usize];
             let start = *count;
             *count += g.slots.len();
             for (i, &s) in g.slots.iter().enumerate() {
@@ -1372,12 +1359,11 @@ impl OnePass {
         let mut calls: Vec<OnePassCall> = first.into_iter().map(OnePassCall::Get).collect();
         for (&r, gets) in plan.turns.iter().zip(feeding) {
             calls.extend(gets.into_iter().map(OnePassCall::Get));
-            let sets = set_calls(
-                &plan.inputs_of[r],
-                &plan.externals_of[r],
-                |e| master.externals[e].to.1,
-                |k| source_of[k],
-            );
+            let externals: Vec<(usize, u32)> = plan.externals_of[r]
+                .iter()
+                .map(|&e| (e, master.externals[e].to.1))
+                .collect();
+            let sets = set_calls(&plan.inputs_of[r], &externals, |k| source_of[k]);
             calls.extend(sets.into_iter().map(OnePassCall::Set));
         }
         calls.extend(late.into_iter().map(OnePassCall::Get));
@@ -1415,15 +1401,6 @@ impl OnePass {
                 }
             }
         }
-    }
-}
-
-fn kind_index(kind: Kind) -> usize {
-    match kind {
-        Kind::Real => 0,
-        Kind::Integer => 1,
-        Kind::Boolean => 2,
-        Kind::String => 3,
     }
 }
 
@@ -1564,31 +1541,27 @@ fn set_other<S: Simulator>(
     }
 }
 
-/// The set calls of a receiver's groups of connected inputs, the externals `externals` going
-/// first into its Real call; `register` says where a connection's source value is read from.
+/// The set calls of a receiver's groups of connected inputs, the `externals` (index, value
+/// reference) going first into its Real call; `register` says where a connection's source
+/// value is read from.
 fn set_calls(
     groups: &[Group],
-    externals: &[usize],
-    external_vr: impl Fn(usize) -> u32,
+    externals: &[(usize, u32)],
     register: impl Fn(usize) -> usize,
 ) -> Vec<SetCall> {
     groups
         .iter()
         .map(|g| {
-            let externals: Vec<usize> = if g.kind == Kind::Real {
-                externals.to_vec()
-            } else {
-                Vec::new()
-            };
+            let externals = if g.kind == Kind::Real { externals } else { &[] };
             SetCall {
                 component: g.component,
                 kind: g.kind,
                 value_references: externals
                     .iter()
-                    .map(|&e| external_vr(e))
+                    .map(|&(_, vr)| vr)
                     .chain(g.value_references.iter().copied())
                     .collect(),
-                externals,
+                externals: externals.iter().map(|&(e, _)| e).collect(),
                 sources: g.slots.iter().map(|&k| (register(k), k)).collect(),
             }
         })
@@ -1760,6 +1733,17 @@ fn set_real_cell(cell: &mut Value, x: f64) {
     match cell {
         Value::Real(old) => *old = x,
         other => *other = Value::Real(x),
+    }
+}
+
+/// Writes value `k` of `kind` in `from` into a row cell, in place where the cell holds that
+/// type already (a Real or a String from the first row on).
+#[inline]
+fn write_cell(cell: &mut Value, from: &Store, kind: Kind, k: usize) {
+    match (cell, kind) {
+        (Value::Real(x), Kind::Real) => *x = from.reals[k],
+        (Value::String(text), Kind::String) => text.clone_from(&from.strings[k]),
+        (cell, kind) => *cell = from.value(kind, k),
     }
 }
 
