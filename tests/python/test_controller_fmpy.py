@@ -17,6 +17,7 @@ import math
 import os
 import re
 import sys
+import zlib
 
 import numpy as np
 import pytest
@@ -612,7 +613,11 @@ def compare_outputs(fmu_out, ref_out, names, omega_f):
             assert bool(a) == bool(b), n
             continue
         # differences of large pressures are compared on the scale of those pressures
+        # the spool command on the footing of the current's: 1e-3 mA is 1e-6 m of spool at the
+        # gain x6_max / 10 mA = 1e-3 m/mA (a command near zero is the difference of terms
+        # far larger than itself)
         scale = {"valve.current": max(abs(b), 1e-3),
+                 "spool.command": max(abs(b), 1e-6),
                  "pressure.command_rate": max(abs(b), omega_f * abs(ref_out["pressure.command"]),
                                               omega_f * abs(ref_out["pressure.command_filtered"])),
                  "pressure.tracking_error": max(abs(b), abs(ref_out["pressure.command_filtered"]))
@@ -627,7 +632,8 @@ def compare_outputs(fmu_out, ref_out, names, omega_f):
 def test_agrees_with_the_reference_controller(ctrl_env, variant):
     params = VARIANTS[variant]
     ref = rc.ReferenceController(params)
-    rng = np.random.default_rng(abs(hash(variant)) % 2**32)
+    # a seed of the variant's name that every process draws alike (str hashes are salted)
+    rng = np.random.default_rng(zlib.crc32(variant.encode()))
     names = output_names(ctrl_env)
     worst = 0.0
     with controller(ctrl_env, params) as s:
