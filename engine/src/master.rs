@@ -923,14 +923,37 @@ impl<'a, S: Simulator> Master<'a, S> {
 
     /// Steps every component from `t` by `h`. When one ends the run the others still take
     /// their step (they do not depend on each other within it); the earliest end is kept.
+    /// Inline up to the first step that does not complete, so that a step of the loop where
+    /// all complete returns nothing through memory.
+    #[inline(always)]
     fn step_all(
         &mut self,
         t: f64,
         h: f64,
         observer: &mut dyn Observer,
     ) -> Result<Option<Termination>, EngineError> {
-        let mut ended: Option<Termination> = None;
         for c in 0..self.components.len() {
+            let outcome = self.components[c].simulator.do_step(t, h);
+            if !matches!(outcome, Ok(StepOutcome::Completed)) {
+                return self.step_rest(c, t, h, outcome, observer);
+            }
+        }
+        Ok(None)
+    }
+
+    /// [`Self::step_all`] from component `first`, whose step did not complete, on.
+    #[cold]
+    #[inline(never)]
+    fn step_rest(
+        &mut self,
+        first: usize,
+        t: f64,
+        h: f64,
+        outcome: Result<StepOutcome, CallError>,
+        observer: &mut dyn Observer,
+    ) -> Result<Option<Termination>, EngineError> {
+        let mut ended = self.step_ended(first, t, h, outcome, observer)?;
+        for c in first + 1..self.components.len() {
             let outcome = self.components[c].simulator.do_step(t, h);
             if matches!(outcome, Ok(StepOutcome::Completed)) {
                 continue;
@@ -1148,13 +1171,12 @@ impl<'a, S: Simulator> Master<'a, S> {
     }
 
     /// The row's time and externals.
+    #[inline]
     fn fill_row_head(&self, t: f64, plan: &mut Plan) {
-        for (cell, value) in plan
-            .row
-            .iter_mut()
-            .zip(std::iter::once(&t).chain(&plan.external_values))
-        {
-            set_real_cell(cell, *value);
+        let (time, externals) = plan.row.split_at_mut(1);
+        set_real_cell(&mut time[0], t);
+        for (cell, &value) in externals.iter_mut().zip(&plan.external_values) {
+            set_real_cell(cell, value);
         }
     }
 
@@ -1507,7 +1529,7 @@ fn set_every<S: Simulator>(
 }
 
 /// One set call of `kind`, the values the first of that type in `values`.
-#[inline]
+#[inline(always)]
 fn set_values<S: Simulator>(
     component: &mut Component<S>,
     kind: Kind,
@@ -1570,7 +1592,7 @@ fn set_calls(
 
 /// One get call of `kind` on `component`, its values written to `into` from `start` on (the
 /// array grown if need be), every Real checked finite.
-#[inline]
+#[inline(always)]
 fn get_call<S: Simulator>(
     components: &mut [Component<S>],
     (component, kind): (usize, Kind),
@@ -1590,7 +1612,7 @@ fn get_call<S: Simulator>(
 }
 
 /// A Real get into `values`, every value checked finite.
-#[inline]
+#[inline(always)]
 fn get_reals<S: Simulator>(
     component: &mut Component<S>,
     vrs: &[u32],

@@ -428,16 +428,24 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The variables a get reads: in initialisation mode those of the initial state.
+    /// The variables a get reads: in initialisation mode those of the initial state. The
+    /// read after initialisation, at every communication point, inlines `f`; the one in
+    /// initialisation mode, which initialises a copy of the instance, is out of line.
+    #[inline]
     fn readable<R>(&mut self, f: impl FnOnce(&M::Variables) -> CallResult<R>) -> CallResult<R> {
         self.require(Call::GetValues)?;
         if self.core.fsm == FmiState::InitializationMode {
-            let initialized = self.initialized_copy(false)?.0;
-            f(&initialized.vars)
-        } else {
-            self.refresh_outputs();
-            f(&self.core.vars)
+            return self.read_initial(f);
         }
+        self.refresh_outputs();
+        f(&self.core.vars)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn read_initial<R>(&self, f: impl FnOnce(&M::Variables) -> CallResult<R>) -> CallResult<R> {
+        let initialized = self.initialized_copy(false)?.0;
+        f(&initialized.vars)
     }
 
     /// Reads values straight into `out` (one per value reference). In initialisation mode the
@@ -448,14 +456,31 @@ impl<M: Model> Instance<M> {
         kind: ValueKind,
         vrs: &[u32],
         out: &mut [T],
-        mut read: impl FnMut(&M::Variables, u32) -> Option<T>,
+        read: impl FnMut(&M::Variables, u32) -> Option<T>,
     ) -> CallResult<()> {
-        self.readable(|vars| {
-            for (slot, vr) in out.iter_mut().zip(vrs) {
-                *slot = read(vars, *vr).ok_or_else(|| unknown(kind, *vr))?;
-            }
-            Ok(())
-        })
+        // As `readable`, with `read` called from one place only, so that it inlines into the
+        // loop (called from two, it stayed a call per value): in initialisation mode the
+        // initial state is swapped in for the read and out after it.
+        self.require(Call::GetValues)?;
+        let current = if self.core.fsm == FmiState::InitializationMode {
+            Some(self.swap_in_initial_state()?)
+        } else {
+            self.refresh_outputs();
+            None
+        };
+        let result = read_into(&self.core.vars, kind, vrs, out, read);
+        if let Some(core) = current {
+            self.core = core;
+        }
+        result
+    }
+
+    /// Puts a copy of the instance, initialised, in its place; returns the instance.
+    #[cold]
+    #[inline(never)]
+    fn swap_in_initial_state(&mut self) -> CallResult<Core<M>> {
+        let initialized = self.initialized_copy(false)?.0;
+        Ok(std::mem::replace(&mut self.core, initialized))
     }
 
     /// Reads values. In initialisation mode the outputs are those of the initial state.
@@ -945,6 +970,21 @@ fn check_tables<M: Model>() -> Result<(), String> {
                 if settable { " or not settable" } else { "" }
             ));
         }
+    }
+    Ok(())
+}
+
+/// Reads `vrs` into `out`, one value each.
+#[inline(always)]
+fn read_into<V, T>(
+    vars: &V,
+    kind: ValueKind,
+    vrs: &[u32],
+    out: &mut [T],
+    mut read: impl FnMut(&V, u32) -> Option<T>,
+) -> CallResult<()> {
+    for (slot, vr) in out.iter_mut().zip(vrs) {
+        *slot = read(vars, *vr).ok_or_else(|| unknown(kind, *vr))?;
     }
     Ok(())
 }

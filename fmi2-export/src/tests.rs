@@ -13,6 +13,8 @@ struct Vars {
     output: f64,
     /// 0: integrate, 1: fail the step, 2: panic in the step.
     mode: i32,
+    /// How many times `initialize` ran on these variables.
+    initialisations: f64,
 }
 
 impl VariableStore for Vars {
@@ -20,6 +22,7 @@ impl VariableStore for Vars {
         match vr {
             0 => Some(self.input),
             1 => Some(self.output),
+            3 => Some(self.initialisations),
             _ => None,
         }
     }
@@ -82,6 +85,16 @@ static VARS: &[VariableInfo] = &[
         max: None,
     },
     VariableInfo {
+        name: "initialisations",
+        value_reference: 3,
+        kind: ValueKind::Real,
+        causality: Causality::Output,
+        variability: Variability::Discrete,
+        initial: Some(Initial::Calculated),
+        min: None,
+        max: None,
+    },
+    VariableInfo {
         name: "mode",
         value_reference: 2,
         kind: ValueKind::Integer,
@@ -118,6 +131,7 @@ impl Model for Integrator {
         _: &mut ModelLog,
     ) -> Result<(), String> {
         self.x = 0.0;
+        vars.initialisations += 1.0;
         self.update_outputs(vars);
         Ok(())
     }
@@ -169,6 +183,40 @@ fn stepping() -> (Instance<Integrator>, Collect) {
 
 fn output(i: &mut Instance<Integrator>) -> f64 {
     i.get(ValueKind::Real, &[1], |v, r| v.get_real(r)).unwrap()[0]
+}
+
+#[test]
+fn a_read_in_initialisation_mode_sees_the_initial_state_and_leaves_the_instance_as_it_was() {
+    let log = Collect::default();
+    let mut i = Instance::<Integrator>::new("t", "{test}", false, Box::new(log)).unwrap();
+    i.setup_experiment(Experiment::default()).unwrap();
+    i.enter_initialization_mode().unwrap();
+    let read = |i: &mut Instance<Integrator>| {
+        let mut out = [f64::NAN; 3];
+        i.get_into(ValueKind::Real, &[0, 1, 3], &mut out, |v, r| v.get_real(r))
+            .unwrap();
+        out
+    };
+    i.set(ValueKind::Real, &[0], &[Value::Real(3.0)]).unwrap();
+    // each read initialises a copy of the instance as it is: once, whatever came before
+    assert_eq!(read(&mut i), [3.0, 0.0, 1.0]);
+    assert_eq!(read(&mut i), [3.0, 0.0, 1.0]);
+    assert_eq!(i.state(), FmiState::InitializationMode);
+    i.set(ValueKind::Real, &[0], &[Value::Real(4.0)]).unwrap();
+    assert_eq!(read(&mut i), [4.0, 0.0, 1.0]);
+    let unknown = i
+        .get_into(ValueKind::Real, &[0, 9], &mut [0.0; 2], |v, r| {
+            v.get_real(r)
+        })
+        .unwrap_err();
+    assert!(unknown.message.contains("9"), "{}", unknown.message);
+    assert_eq!(
+        read(&mut i),
+        [4.0, 0.0, 1.0],
+        "a refused read changes nothing"
+    );
+    i.exit_initialization_mode().unwrap();
+    assert_eq!(read(&mut i), [4.0, 0.0, 1.0]);
 }
 
 #[test]

@@ -170,6 +170,10 @@ struct Lu5 {
 
 impl Lu5 {
     /// `None` when the matrix is singular or not finite.
+    // inline: the FMU's build kept `factor` and `inverse` out of line and passed the
+    // factorisation through memory (callgrind: 140 instructions a closed-loop step, the plant
+    // FMU only; the in-process build inlined them already)
+    #[inline]
     fn factor(m: &Jacobian) -> Option<Lu5> {
         let mut a = [[0.0; 5]; 5];
         for (i, row) in a.iter_mut().enumerate() {
@@ -214,6 +218,7 @@ impl Lu5 {
     /// operations, in the same order, as five calls of [`Lu5::solve`]). A product with the
     /// inverse is then five independent dot products, where a solve's substitutions each wait
     /// on the line before.
+    #[inline]
     fn inverse(&self) -> Jacobian {
         // rows of P I, P the row swaps of the factorisation
         let mut b = [[0.0; 5]; 5];
