@@ -1115,6 +1115,9 @@ impl<'a, S: Simulator> Master<'a, S> {
         let components = &mut self.components;
         let program = &mut plan.program;
         let registers = &mut program.registers;
+        for &(e, r) in &program.externals {
+            registers.reals[r] = plan.external_values[e];
+        }
         for call in &program.calls {
             match call {
                 OnePassCall::Get(g) => {
@@ -1128,10 +1131,7 @@ impl<'a, S: Simulator> Master<'a, S> {
                         get_call(components, (g.component, g.kind), vrs, registers, g.start)?;
                     }
                 }
-                OnePassCall::Set(s) => {
-                    let values = &plan.external_values;
-                    set_every(components, s, registers, values, &mut plan.buffers)?;
-                }
+                OnePassCall::Set(s) => set_every(components, s, registers, &mut plan.buffers)?,
             }
         }
         if !record {
@@ -1287,14 +1287,19 @@ struct SetCall {
     kind: Kind,
     /// The externals' value references, then the connected inputs'.
     value_references: Vec<u32>,
+    /// Per external: the Real register holding its value (a one-pass step's only).
     externals: Vec<usize>,
     /// Per connected input: the register holding its source's value, and its connection.
     sources: Vec<(usize, usize)>,
+    /// In a one-pass step, when the registers of the values (the externals', then the
+    /// sources') are consecutive: the first, and the call passes them as they lie.
+    contiguous: Option<usize>,
 }
 
 /// The sampled step when the feedthrough connections form no loop (see
 /// [`Master::update_in_one_pass`]), compiled once per run from the plan's groups: each get
-/// call reads straight into registers of its own, each set call gathers from them, and each
+/// call reads straight into registers of its own, as do the externals, each set call passes
+/// its values from them (as they lie where they are consecutive, else gathered), and each
 /// recorded cell knows its register. The calls are the plan's, in its order, except that a
 /// probe the plan reads after the sets joins a read of its component and type in a later
 /// turn when there is one.
@@ -1307,6 +1312,8 @@ struct OnePass {
     calls: Vec<OnePassCall>,
     /// (row cell, type, register) of every probe.
     cells: Vec<(usize, Kind, usize)>,
+    /// (external, its Real register).
+    externals: Vec<(usize, usize)>,
 }
 
 impl OnePass {
@@ -1319,7 +1326,7 @@ impl OnePass {
         // a slot below the number of connections is a connection, above it a probe counted
         // from there
         let split = |s: usize| s.checked_sub(connections).map_or(Ok(s), Err);
-        let mut get = |g: &Group| {
+        let mut get = |g: &Group, counts: &mut [usize; 4]| {
             let count = &mut counts[g.kind as usize];
             let start = *count;
             *count += g.slots.len();
@@ -1346,7 +1353,7 @@ impl OnePass {
         let first: Vec<GetCall> = plan
             .direct_sources_and_probes
             .iter()
-            .map(&mut get)
+            .map(|g| get(g, &mut counts))
             .collect();
         let mut late: Vec<Group> = plan
             .late_probe_reads
@@ -1356,13 +1363,26 @@ impl OnePass {
                 ..g.clone()
             })
             .collect();
+        // Per turn, the registers of the receiver's externals and then the reads of the
+        // outputs feeding it through: its Real set takes the externals first, so that where
+        // one read feeds it, its values lie in consecutive registers.
         // A late probe joins the first read of its component and type in a turn: the turns
         // come after that component's own, so its inputs are final there, as after the sets.
-        let feeding: Vec<Vec<GetCall>> = plan
+        let mut external_registers = Vec::new();
+        let feeding: Vec<(Vec<(usize, u32)>, Vec<GetCall>)> = plan
             .turns
             .iter()
             .map(|&r| {
-                plan.feedthrough_sources_of[r]
+                let externals = plan.externals_of[r]
+                    .iter()
+                    .map(|&e| {
+                        let register = counts[Kind::Real as usize];
+                        counts[Kind::Real as usize] += 1;
+                        external_registers.push((e, register));
+                        (register, master.externals[e].to.1)
+                    })
+                    .collect();
+                let gets = plan.feedthrough_sources_of[r]
                     .iter()
                     .map(|g| {
                         let mut g = g.clone();
@@ -1372,20 +1392,21 @@ impl OnePass {
                             g.value_references.extend(probes.value_references);
                             g.slots.extend(probes.slots);
                         }
-                        get(&g)
+                        get(&g, &mut counts)
                     })
-                    .collect()
+                    .collect();
+                (externals, gets)
             })
             .collect();
-        let late: Vec<GetCall> = late.iter().map(&mut get).collect();
+        let late: Vec<GetCall> = late.iter().map(|g| get(g, &mut counts)).collect();
         let mut calls: Vec<OnePassCall> = first.into_iter().map(OnePassCall::Get).collect();
-        for (&r, gets) in plan.turns.iter().zip(feeding) {
+        for (&r, (externals, gets)) in plan.turns.iter().zip(feeding) {
             calls.extend(gets.into_iter().map(OnePassCall::Get));
-            let externals: Vec<(usize, u32)> = plan.externals_of[r]
-                .iter()
-                .map(|&e| (e, master.externals[e].to.1))
-                .collect();
-            let sets = set_calls(&plan.inputs_of[r], &externals, |k| source_of[k]);
+            let mut sets = set_calls(&plan.inputs_of[r], &externals, |k| source_of[k]);
+            for s in sets.iter_mut().filter(|s| s.kind == Kind::Real) {
+                let registers = s.externals.iter().chain(s.sources.iter().map(|(r, _)| r));
+                s.contiguous = consecutive(registers.copied());
+            }
             calls.extend(sets.into_iter().map(OnePassCall::Set));
         }
         calls.extend(late.into_iter().map(OnePassCall::Get));
@@ -1405,6 +1426,7 @@ impl OnePass {
             },
             calls,
             cells,
+            externals: external_registers,
         }
     }
 
@@ -1491,13 +1513,12 @@ fn changed_of<T: Clone + PartialEq + Default>(
     changed_values(gathered(s, read), set, primed, vrs, out)
 }
 
-/// Makes `s` with every value: its externals' (as computed last), then each connected input's
-/// from `read`.
+/// Makes `s` with every value: its externals', then each connected input's, from the
+/// registers `read`; as they lie when they are consecutive ([`SetCall::contiguous`]).
 fn set_every<S: Simulator>(
     components: &mut [Component<S>],
     s: &SetCall,
     read: &Store,
-    external_values: &[f64],
     b: &mut Buffers,
 ) -> Result<(), EngineError> {
     fn copy<T: Clone>(s: &SetCall, read: &[T], out: &mut [T]) {
@@ -1509,12 +1530,21 @@ fn set_every<S: Simulator>(
     let values = &mut b.values;
     match s.kind {
         Kind::Real => {
+            let component = &mut components[s.component];
+            if let Some(first) = s.contiguous {
+                let r = component
+                    .simulator
+                    .set_real(&s.value_references, &read.reals[first..first + n]);
+                return call(component, r);
+            }
             let out = sized(&mut values.reals, n);
             let (externals, connected) = out.split_at_mut(s.externals.len());
-            for (x, &e) in externals.iter_mut().zip(&s.externals) {
-                *x = external_values[e];
+            for (x, &r) in externals.iter_mut().zip(&s.externals) {
+                *x = read.reals[r];
             }
             copy(s, &read.reals, connected);
+            let r = component.simulator.set_real(&s.value_references, out);
+            return call(component, r);
         }
         Kind::Integer => copy(s, &read.integers, sized(&mut values.integers, n)),
         Kind::Boolean => copy(s, &read.booleans, sized(&mut values.booleans, n)),
@@ -1563,7 +1593,20 @@ fn set_other<S: Simulator>(
     }
 }
 
-/// The set calls of a receiver's groups of connected inputs, the `externals` (index, value
+/// The first of `registers` when they are consecutive (and there is one at least).
+fn consecutive(mut registers: impl Iterator<Item = usize>) -> Option<usize> {
+    let first = registers.next()?;
+    let mut next = first + 1;
+    registers
+        .all(|r| {
+            let follows = r == next;
+            next += 1;
+            follows
+        })
+        .then_some(first)
+}
+
+/// The set calls of a receiver's groups of connected inputs, the `externals` (register, value
 /// reference) going first into its Real call; `register` says where a connection's source
 /// value is read from.
 fn set_calls(
@@ -1583,8 +1626,9 @@ fn set_calls(
                     .map(|&(_, vr)| vr)
                     .chain(g.value_references.iter().copied())
                     .collect(),
-                externals: externals.iter().map(|&(e, _)| e).collect(),
+                externals: externals.iter().map(|&(r, _)| r).collect(),
                 sources: g.slots.iter().map(|&k| (register(k), k)).collect(),
+                contiguous: None,
             }
         })
         .collect()

@@ -980,3 +980,63 @@ fn two_externals_go_in_one_call_with_no_connected_real_input_and_unrecorded_poin
         "{b_sets:?}"
     );
 }
+
+#[test]
+fn a_set_whose_values_lie_apart_in_the_registers_gathers_them_in_order() {
+    // a: state' = v with v = 1 external, so a.state = t; b: state' = u + w with u <- a.state
+    // (read first) and w = 2 t external (its register taken in b's turn, after a's): b's set
+    // takes w then u from registers that are not consecutive. By hand: x_(k+1) = x_k + 3 h t_k
+    let j = Journal::default();
+    let mut m = master(
+        vec![Mock::new("a", |u, _| u, &j), Mock::new("b", |u, _| u, &j)],
+        vec![link((0, STATE), (1, U), false)],
+    );
+    m.externals = vec![
+        External {
+            to: (0, W),
+            signal: Box::new(|_| 1.0),
+            name: "v".into(),
+        },
+        External {
+            to: (1, W),
+            signal: Box::new(|t| 2.0 * t),
+            name: "w".into(),
+        },
+    ];
+    m.probes = vec![probe(1, STATE, "b.x"), probe(1, U, "b.u")];
+    let r = m.run(&setup(1.0, 0.1, Algorithm::Sampled)).expect("runs");
+    let mut x = vec![0.0];
+    for k in 0..10 {
+        let t = k as f64 * 0.1;
+        x.push(x[k] + 0.3 * t);
+    }
+    let got = r.column("b.x").expect("recorded");
+    assert_eq!(got.len(), 11);
+    for (k, (&g, &want)) in got.iter().zip(&x).enumerate() {
+        assert!((g - want).abs() < 1e-14, "b.x at t_{k}: {g} against {want}");
+    }
+    let u = r.column("b.u").expect("recorded");
+    for (k, &g) in u.iter().enumerate() {
+        assert!((g - k as f64 * 0.1).abs() < 1e-14, "b.u at t_{k}: {g}");
+    }
+    // each of b's sets: w, then u
+    let journal = j.borrow();
+    let b_sets: Vec<&String> = journal
+        .iter()
+        .skip_while(|e| *e != "b exit")
+        .filter(|e| e.starts_with("b set ["))
+        .collect();
+    assert_eq!(b_sets.len(), 11, "{b_sets:?}");
+    let last = b_sets[10]
+        .trim_start_matches("b set [")
+        .trim_end_matches(']');
+    let values: Vec<f64> = last
+        .split(", ")
+        .map(|v| v.parse().expect("a number"))
+        .collect();
+    assert_eq!(values.len(), 2);
+    assert!(
+        (values[0] - 2.0).abs() < 1e-14 && (values[1] - 1.0).abs() < 1e-14,
+        "{values:?}"
+    );
+}
