@@ -1369,7 +1369,9 @@ impl OnePass {
         // A late probe joins the first read of its component and type in a turn: the turns
         // come after that component's own, so its inputs are final there, as after the sets.
         let mut external_registers = Vec::new();
-        let feeding: Vec<(Vec<(usize, u32)>, Vec<GetCall>)> = plan
+        // per turn: (the externals' (register, value reference), the reads)
+        type Turn = (Vec<(usize, u32)>, Vec<GetCall>);
+        let feeding: Vec<Turn> = plan
             .turns
             .iter()
             .map(|&r| {
