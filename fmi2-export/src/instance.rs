@@ -428,24 +428,29 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// The variables a get reads: in initialisation mode those of the initial state. The
-    /// read after initialisation, at every communication point, inlines `f`; the one in
-    /// initialisation mode, which initialises a copy of the instance, is out of line.
+    /// The variables a get reads: in initialisation mode those of a copy of the instance,
+    /// initialised (out of line). `f` is called from one place, so that a read's loop and its
+    /// value look-up inline into the call (called from two, the look-up stayed a call per
+    /// value).
     #[inline]
     fn readable<R>(&mut self, f: impl FnOnce(&M::Variables) -> CallResult<R>) -> CallResult<R> {
         self.require(Call::GetValues)?;
-        if self.core.fsm == FmiState::InitializationMode {
-            return self.read_initial(f);
-        }
-        self.refresh_outputs();
-        f(&self.core.vars)
+        let initial;
+        let vars = if self.core.fsm == FmiState::InitializationMode {
+            initial = self.initial_state()?;
+            &initial.vars
+        } else {
+            self.refresh_outputs();
+            &self.core.vars
+        };
+        f(vars)
     }
 
+    /// A copy of the instance, initialised: what a read in initialisation mode sees.
     #[cold]
     #[inline(never)]
-    fn read_initial<R>(&self, f: impl FnOnce(&M::Variables) -> CallResult<R>) -> CallResult<R> {
-        let initialized = self.initialized_copy(false)?.0;
-        f(&initialized.vars)
+    fn initial_state(&self) -> CallResult<Core<M>> {
+        Ok(self.initialized_copy(false)?.0)
     }
 
     /// Reads values straight into `out` (one per value reference). In initialisation mode the
@@ -458,29 +463,7 @@ impl<M: Model> Instance<M> {
         out: &mut [T],
         read: impl FnMut(&M::Variables, u32) -> Option<T>,
     ) -> CallResult<()> {
-        // As `readable`, with `read` called from one place only, so that it inlines into the
-        // loop (called from two, it stayed a call per value): in initialisation mode the
-        // initial state is swapped in for the read and out after it.
-        self.require(Call::GetValues)?;
-        let current = if self.core.fsm == FmiState::InitializationMode {
-            Some(self.swap_in_initial_state()?)
-        } else {
-            self.refresh_outputs();
-            None
-        };
-        let result = read_into(&self.core.vars, kind, vrs, out, read);
-        if let Some(core) = current {
-            self.core = core;
-        }
-        result
-    }
-
-    /// Puts a copy of the instance, initialised, in its place; returns the instance.
-    #[cold]
-    #[inline(never)]
-    fn swap_in_initial_state(&mut self) -> CallResult<Core<M>> {
-        let initialized = self.initialized_copy(false)?.0;
-        Ok(std::mem::replace(&mut self.core, initialized))
+        self.readable(|vars| read_into(vars, kind, vrs, out, read))
     }
 
     /// Reads values. In initialisation mode the outputs are those of the initial state.

@@ -23,6 +23,8 @@ impl VariableStore for Vars {
             0 => Some(self.input),
             1 => Some(self.output),
             3 => Some(self.initialisations),
+            // a look-up that panics, as a hand-written store may
+            4 => panic!("a read that panics"),
             _ => None,
         }
     }
@@ -501,4 +503,27 @@ fn a_call_made_while_another_runs_on_the_instance_is_refused_and_changes_nothing
     }
     // SAFETY: `c` is live and not used after this.
     unsafe { entry::free_instance::<Integrator>(c) };
+}
+
+#[test]
+fn a_panic_in_a_read_in_initialisation_mode_leaves_the_instance_as_it_was() {
+    let log = Collect::default();
+    let mut i = Instance::<Integrator>::new("t", "{test}", false, Box::new(log)).unwrap();
+    i.setup_experiment(Experiment::default()).unwrap();
+    i.enter_initialization_mode().unwrap();
+    i.set(ValueKind::Real, &[0], &[Value::Real(3.0)]).unwrap();
+    let before = i.core.vars.clone();
+    assert_eq!(before.initialisations, 0.0);
+    for path in ["get", "get_into"] {
+        let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match path {
+            "get" => i
+                .get(ValueKind::Real, &[3, 4], |v, r| v.get_real(r))
+                .map(drop),
+            _ => i.get_into(ValueKind::Real, &[3, 4], &mut [0.0; 2], |v, r| {
+                v.get_real(r)
+            }),
+        }));
+        assert!(read.is_err(), "{path}: the look-up panics");
+        assert_eq!(i.core.vars, before, "{path}: the instance is as it was");
+    }
 }
