@@ -954,11 +954,7 @@ impl<'a, S: Simulator> Master<'a, S> {
     ) -> Result<Option<Termination>, EngineError> {
         let mut ended = self.step_ended(first, t, h, outcome, observer)?;
         for c in first + 1..self.components.len() {
-            let outcome = self.components[c].simulator.do_step(t, h);
-            if matches!(outcome, Ok(StepOutcome::Completed)) {
-                continue;
-            }
-            if let Some(end) = self.step_ended(c, t, h, outcome, observer)? {
+            if let Some(end) = self.step_one(c, t, h, observer)? {
                 if ended.as_ref().is_none_or(|e| end.time < e.time) {
                     ended = Some(end);
                 }
