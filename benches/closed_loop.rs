@@ -1,4 +1,5 @@
-//! paper-bump closed loop (10 s, 1 ms, the default comfort controller), three ways in one process:
+//! paper-bump closed loop (10 s, 1 ms, the default comfort controller or the preset BENCH_PRESET
+//! names), three ways in one process:
 //! - direct: the two models called in-process through their `Model` trait, no FMI boundary;
 //! - the calls by hand: the six FMI calls of a step made on the packaged FMUs with no engine in
 //!   between (what any master making them spends);
@@ -13,7 +14,7 @@
 //! (fmu_measures::measures::over_run) in the BENCH_JSON line, for comparing two builds.
 
 use active_suspension::road::RoadSpec;
-use active_suspension::scenario::Scenario;
+use active_suspension::scenario::{ParameterValue, Scenario};
 use fmi2_export::{Experiment, InputDerivatives, Model, ModelLog, Step};
 use fmu_measures::measures::{over_run, Sample};
 use fmu_plant::integrator::Statistics;
@@ -23,19 +24,29 @@ const REPEATS: usize = 15;
 /// The plant's tightest `integrator_tolerance`: the reference of the accuracy check.
 const REFERENCE_TOLERANCE: f64 = 1e-10;
 
-fn direct(stop: f64, h: f64) -> (f64, f64) {
-    let (seconds, rms, _) = direct_run(stop, h, None, None);
+fn direct(scenario: &Scenario) -> (f64, f64) {
+    let (seconds, rms, _) = direct_run(scenario, None, None);
     (seconds, rms)
 }
 
-/// The direct loop at the plant's `integrator_tolerance` (its default when `None`), pushing
-/// each communication point's time and signals to `record` when given.
+/// The controller preset `scenario` sets, if it sets one.
+fn preset_of(scenario: &Scenario) -> Option<i32> {
+    match scenario.parameters.controller.get("preset") {
+        Some(ParameterValue::Integer(p)) => Some(i32::try_from(*p).expect("a preset fits an i32")),
+        Some(other) => panic!("preset = {other:?} is not a whole number"),
+        None => None,
+    }
+}
+
+/// The direct loop of `scenario` (its duration, step and controller preset; the road is the
+/// paper's) at the plant's `integrator_tolerance` (its default when `None`), pushing each
+/// communication point's time and signals to `record` when given.
 fn direct_run(
-    stop: f64,
-    h: f64,
+    scenario: &Scenario,
     tolerance: Option<f64>,
     mut record: Option<&mut Vec<(f64, Sample)>>,
 ) -> (f64, f64, Statistics) {
+    let (stop, h) = (scenario.duration, scenario.step);
     let road = RoadSpec::PaperBump { a0: 0.02, b0: 0.3 }.build();
     let experiment = Experiment {
         start_time: 0.0,
@@ -52,6 +63,9 @@ fn direct_run(
         .initialize(&mut pv, &experiment, &mut log)
         .expect("plant initialises");
     let mut cv = fmu_controller::Variables::default();
+    if let Some(preset) = preset_of(scenario) {
+        cv.parameters.preset = preset;
+    }
     let mut controller = fmu_controller::FuzzySmc::new();
     controller
         .initialize(&mut cv, &experiment, &mut log)
@@ -273,11 +287,11 @@ fn raw_calls(scenario: &Scenario) -> (f64, f64) {
 
 /// max |body.position - reference| over the run, the run's measures and the integrator's
 /// counters as JSON.
-fn direct_accuracy(stop: f64, h: f64) -> (f64, String) {
+fn direct_accuracy(scenario: &Scenario) -> (f64, String) {
     let mut run = Vec::new();
     let mut reference = Vec::new();
-    let (_, _, statistics) = direct_run(stop, h, None, Some(&mut run));
-    direct_run(stop, h, Some(REFERENCE_TOLERANCE), Some(&mut reference));
+    let (_, _, statistics) = direct_run(scenario, None, Some(&mut run));
+    direct_run(scenario, Some(REFERENCE_TOLERANCE), Some(&mut reference));
     let error = run
         .iter()
         .zip(&reference)
@@ -299,12 +313,23 @@ fn main() {
     let mut scenario =
         active_suspension::scenario::load_named("paper-bump").expect("scenario loads");
     scenario.record = vec!["plant:body.acceleration".into()];
+    // BENCH_PRESET: a controller preset other than the scenario's default (comfort)
+    if let Ok(text) = std::env::var("BENCH_PRESET") {
+        let Ok(preset) = text.parse::<i64>() else {
+            eprintln!(
+                "error: BENCH_PRESET must be a whole number (a controller preset), got '{text}'"
+            );
+            std::process::exit(1);
+        };
+        scenario = active_suspension::studies::with_preset(&scenario, preset);
+    }
+    let preset = preset_of(&scenario).map_or("the default".to_string(), |p| p.to_string());
     let (stop, h) = (scenario.duration, scenario.step);
     let steps = (stop / h).round();
     let direct_only = std::env::args().any(|a| a == "direct");
     if std::env::args().any(|a| a == "direct-once") {
         // one direct run alone, for a profiler
-        let (seconds, rms) = direct(stop, h);
+        let (seconds, rms) = direct(&scenario);
         println!(
             "direct: {:.2} us / step, RMS acc {rms:.5}",
             seconds / steps * 1e6
@@ -332,8 +357,8 @@ fn main() {
         return;
     }
     if direct_only {
-        let (direct_s, direct_rms) = best((0..REPEATS).map(|_| direct(stop, h)));
-        let (error, measures) = direct_accuracy(stop, h);
+        let (direct_s, direct_rms) = best((0..REPEATS).map(|_| direct(&scenario)));
+        let (error, measures) = direct_accuracy(&scenario);
         println!(
             "direct in-process (no FMI): {:.2} us / step, {:.2} ms per run (best of {REPEATS}), RMS acc {direct_rms:.5}, max |x1 - x1(rtol 1e-10)| {error:.2e} m",
             direct_s / steps * 1e6,
@@ -348,7 +373,7 @@ fn main() {
     let mut m = Vec::new();
     let mut all = Vec::new();
     for _ in 0..REPEATS {
-        d.push(direct(stop, h));
+        d.push(direct(&scenario));
         raw.push(raw_calls(&scenario));
         m.push(master(&scenario, false));
         all.push(master(&scenario, true));
@@ -358,7 +383,7 @@ fn main() {
     let assemble_s = m.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
     let (master_s, master_rms) = best(m.iter().map(|r| (r.1, r.2)));
     let (recording_s, recording_rms) = best(all.iter().map(|r| (r.1, r.2)));
-    println!("paper-bump closed loop, {stop} s at {h} s ({steps} communication steps), best of {REPEATS}");
+    println!("paper-bump closed loop, {stop} s at {h} s ({steps} communication steps), controller preset {preset}, best of {REPEATS}");
     println!(
         "{:<34} {:>10} {:>12} {:>14} {:>10}",
         "path", "wall [s]", "us / step", "real-time x", "RMS acc"
@@ -385,7 +410,7 @@ fn main() {
         recording_s / direct_s,
         raw_s / direct_s
     );
-    let (error, measures) = direct_accuracy(stop, h);
+    let (error, measures) = direct_accuracy(&scenario);
     println!("direct path: max |x1 - x1(rtol 1e-10)| = {error:.2e} m");
-    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"recording_s\": {recording_s}, \"raw_s\": {raw_s}, \"assemble_s\": {assemble_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"raw_rms\": {raw_rms}, \"x1_error\": {error}, \"accuracy\": {measures}}}");
+    println!("BENCH_JSON {{\"direct_s\": {direct_s}, \"master_s\": {master_s}, \"recording_s\": {recording_s}, \"raw_s\": {raw_s}, \"assemble_s\": {assemble_s}, \"steps\": {steps}, \"direct_rms\": {direct_rms}, \"master_rms\": {master_rms}, \"raw_rms\": {raw_rms}, \"x1_error\": {error}, \"preset\": \"{preset}\", \"accuracy\": {measures}}}");
 }

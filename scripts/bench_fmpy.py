@@ -1,4 +1,4 @@
-"""The paper-bump closed loop (10 s, 1 ms, the default comfort controller) driven by fmpy's
+"""The paper-bump closed loop (10 s, 1 ms, the default comfort controller, or BENCH_PRESET's) driven by fmpy's
 FMU2Slave, the sampled-data scheme of the Rust master (road and the controller's inputs set,
 its current read and set, both FMUs stepped); prints BENCH_JSON with the best of 3 wall
 times, each from instantiation to the last step."""
@@ -18,12 +18,24 @@ STATE = ("body.position", "wheel.position", "body.velocity", "wheel.velocity",
          "actuator.pressure", "valve.position")
 
 
+def controller_parameters():
+    """The controller's parameters: BENCH_PRESET's preset when set (as the closed_loop
+    benchmark takes it), else none (its default, comfort)."""
+    text = os.environ.get("BENCH_PRESET")
+    if text is None:
+        return {}
+    try:
+        return {"preset": int(text)}
+    except ValueError:
+        sys.exit(f"error: BENCH_PRESET must be a whole number (a controller preset), got '{text}'")
+
+
 def run(plant_env, ctrl_env, stop=10.0, h=1e-3):
     plant = fs.Session(plant_env, "plant")
     ctrl = fs.Session(ctrl_env, "controller")
     started = time.perf_counter()
     plant.initialize()
-    ctrl.initialize()
+    ctrl.initialize(controller_parameters())
     p, c = plant.fmu, ctrl.fmu
     vr_state, vr_in = plant.vr(STATE), ctrl.vr(STATE)
     vr_road, vr_u = plant.vr(["road.elevation"]), plant.vr(["valve.current"])
