@@ -215,6 +215,18 @@ pub fn rows(grid: &Grid, passive: &[PassiveRun], active: Vec<ActiveRun>) -> Vec<
         .collect()
 }
 
+/// One run of a sweep: an active run of a point of the grid or the passive run of a road.
+enum Job {
+    Active(char, f64, f64),
+    Passive(char, f64),
+}
+
+/// A [`Job`] done.
+enum Done {
+    Active(ActiveRun),
+    Passive(PassiveRun),
+}
+
 /// Runs the grid on `threads` threads (0: all cores); `progress` is called after each run.
 /// The FMUs are loaded once for all runs ([`ScenarioFmus::shared`]): each run instantiates
 /// them, where it used to unzip and open both again (7 to 8 ms of a 90 ms run).
@@ -231,25 +243,44 @@ pub fn run(
     let started = Instant::now();
     let shared = ScenarioFmus::shared(base);
     let loaded = shared.as_ref();
-    let (passive, active): (Vec<_>, Vec<_>) = pool.install(|| {
-        let passive: Vec<PassiveRun> = roads(grid)
-            .par_iter()
-            .map(|&(class, speed)| {
-                let run = passive_run(base, class, speed, loaded);
+    // One parallel pass over every run, the active ones (the longer) first and each run a
+    // task of its own, so that a thread idles at most for the last short run. A pass of the
+    // passive runs and then one of the active runs left a thread idle at the end of each;
+    // one pass with rayon's own splitting left it a tail of several runs.
+    let jobs: Vec<Job> = points(grid)
+        .into_iter()
+        .map(|(class, speed, theta)| Job::Active(class, speed, theta))
+        .chain(
+            roads(grid)
+                .into_iter()
+                .map(|(class, speed)| Job::Passive(class, speed)),
+        )
+        .collect();
+    let done: Vec<Done> = pool.install(|| {
+        jobs.par_iter()
+            .with_max_len(1)
+            .map(|job| {
+                let done = match *job {
+                    Job::Active(class, speed, theta) => {
+                        Done::Active(active_run(base, class, speed, theta, loaded))
+                    }
+                    Job::Passive(class, speed) => {
+                        Done::Passive(passive_run(base, class, speed, loaded))
+                    }
+                };
                 progress();
-                run
+                done
             })
-            .collect();
-        let active: Vec<ActiveRun> = points(grid)
-            .par_iter()
-            .map(|&(class, speed, theta)| {
-                let run = active_run(base, class, speed, theta, loaded);
-                progress();
-                run
-            })
-            .collect();
-        (passive, active)
+            .collect()
     });
+    let mut passive = Vec::new();
+    let mut active = Vec::new();
+    for d in done {
+        match d {
+            Done::Active(run) => active.push(run),
+            Done::Passive(run) => passive.push(run),
+        }
+    }
     Ok(Outcome {
         rows: rows(grid, &passive, active),
         wall_seconds: started.elapsed().as_secs_f64(),
