@@ -1528,20 +1528,20 @@ fn set_every<S: Simulator>(
     let values = &mut b.values;
     match s.kind {
         Kind::Real => {
+            let reals: &[f64] = match s.contiguous {
+                Some(first) => &read.reals[first..first + n],
+                None => {
+                    let out = sized(&mut values.reals, n);
+                    let (externals, connected) = out.split_at_mut(s.externals.len());
+                    for (x, &r) in externals.iter_mut().zip(&s.externals) {
+                        *x = read.reals[r];
+                    }
+                    copy(s, &read.reals, connected);
+                    out
+                }
+            };
             let component = &mut components[s.component];
-            if let Some(first) = s.contiguous {
-                let r = component
-                    .simulator
-                    .set_real(&s.value_references, &read.reals[first..first + n]);
-                return call(component, r);
-            }
-            let out = sized(&mut values.reals, n);
-            let (externals, connected) = out.split_at_mut(s.externals.len());
-            for (x, &r) in externals.iter_mut().zip(&s.externals) {
-                *x = read.reals[r];
-            }
-            copy(s, &read.reals, connected);
-            let r = component.simulator.set_real(&s.value_references, out);
+            let r = component.simulator.set_real(&s.value_references, reals);
             return call(component, r);
         }
         Kind::Integer => copy(s, &read.integers, sized(&mut values.integers, n)),
